@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "grasping.cli.sheet",
     "grasping.cli.pour",
     "grasping.cli.stability",
+    "grasping.cli.reactive",
 )
 
 

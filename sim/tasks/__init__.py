@@ -1,1 +1,1 @@
-"""Manipulation tasks run in the simulator (the pour task of seed 001)."""
+"""Manipulation tasks run in the simulator: the pour task (seed 001), gripper routes and pick-and-place trials (seed 000)."""
