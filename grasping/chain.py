@@ -28,7 +28,7 @@ GLOBAL_BO = TRAINED / "global-bo.npz"
 def _global_model(path: str):
     from learning.global_model import GlobalModel
 
-    return GlobalModel.load(path, n_jobs=1)
+    return GlobalModel.load(path)  # threads over the grid chunks (up to 4)
 
 
 def bottle_grasp(bottle: dict, model: str | Path = GLOBAL_BO) -> dict:

@@ -17,7 +17,6 @@ evaluation trials can run in worker processes (:func:`run_episodes`).
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -201,28 +200,35 @@ def run_episode(ep: Episode, config: EpisodeConfig = EpisodeConfig()) -> dict:
     return rec
 
 
-def _worker_init() -> None:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+def _episode_task(config: EpisodeConfig, indexed: tuple[int, Episode]) -> dict:
+    return run_episode(indexed[1], config)
 
 
 def run_episodes(episodes: Sequence[Episode], workers: int = 1, config: EpisodeConfig = EpisodeConfig(),
-                 progress: Callable[[dict], None] | None = None) -> list[dict]:
-    """Run ``episodes`` (in order of the result list) on ``workers`` processes; each result is
-    deterministic for its episode, so the worker count changes nothing but the time."""
+                 progress: Callable[[dict], None] | None = None, backend: str = "local",
+                 address: str | None = None) -> list[dict]:
+    """Run ``episodes`` on ``workers`` local processes or on Ray (``backend="ray"``, the cluster
+    at ``address`` or a local one; see :mod:`grasping.parallel`). Each result is deterministic
+    for its episode and ``progress`` is called in episode order whatever the completion order,
+    so logs written from it are the same bytes for any backend and worker count."""
+    from grasping.parallel import imap_unordered
+
     require(workers >= 1, "workers", "a positive integer", workers)
-    out: list[dict] = []
-    if workers == 1:
-        for ep in episodes:
-            out.append(run_episode(ep, config))
+    out: list[dict | None] = [None] * len(episodes)
+    done = 0
+    for (i, _), rec in imap_unordered(_episode_task, list(enumerate(episodes)), workers=workers, backend=backend,
+                                      address=address, init=_config_context, init_args=(config,)):
+        out[i] = rec
+        while done < len(out) and out[done] is not None:
             if progress is not None:
-                progress(out[-1])
-        return out
-    with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as pool:
-        for rec in pool.map(run_episode, episodes, [config] * len(episodes)):
-            out.append(rec)
-            if progress is not None:
-                progress(rec)
-    return out
+                progress(out[done])
+            done += 1
+    return out  # type: ignore[return-value]
+
+
+def _config_context(config: EpisodeConfig) -> EpisodeConfig:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    return config
 
 
 def validation_episodes(bottle: str, seed: int = 0, repetitions: int = 5, centre_xy=(0.0, 0.0),

@@ -298,14 +298,14 @@ def resolve_policy(model: str | None, theta: Sequence[float] | None) -> dict:
 
 
 def evaluate(bottle: str, policy: dict, *, seed: int = 0, repetitions: int = 5, workers: int = 1,
-             config: EpisodeConfig = EpisodeConfig()) -> dict:
+             config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
     """The seed's validation of ``policy`` (see :func:`resolve_policy`) on ``bottle``."""
     squeezable(bottle)
     kwargs = {"theta": tuple(policy["theta"])} if "theta" in policy else {"model": policy["model"]}
     eps = validation_episodes(bottle, seed=seed, repetitions=repetitions, **kwargs)
     bar = _progress(len(eps), f"eval {bottle}")
     try:
-        recs = run_episodes(eps, workers, config, progress=lambda r: bar.update(1))
+        recs = run_episodes(eps, workers, config, progress=lambda r: bar.update(1), backend=backend, address=address)
     finally:
         bar.close()
     per_pos = {}
@@ -330,7 +330,7 @@ def grid_domain() -> DiscreteDomain:
 
 
 def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, workers: int = 1,
-                config: EpisodeConfig = EpisodeConfig()) -> dict:
+                config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
     """The 375-sample grid baseline in C order (bottom-left corner first, as the seed's Fig. 3d)."""
     squeezable(bottle)
     domain = grid_domain()
@@ -349,7 +349,7 @@ def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, w
         bar.update(1)
 
     try:
-        run_episodes(eps, workers, config, progress=progress)
+        run_episodes(eps, workers, config, progress=progress, backend=backend, address=address)
     finally:
         bar.close()
     trials = sorted((r for r in log.read() if r.get("event") == "trial"), key=lambda r: r["trial"])

@@ -243,31 +243,43 @@ def trained_path(object_name: str, root: str | Path = "trained") -> Path:
 
 
 # -- evaluation ---------------------------------------------------------------------------------
+def _eval_trial(_ctx, task: tuple) -> dict:
+    object_name, route, s, gains, fixed_force_n, control, trial = task
+    spec, r = get_object(object_name), get_route(route)
+    if fixed_force_n is not None:
+        return run_trial(spec, r, FixedForceController(fixed_force_n), seed=s, config=trial).summary()
+    ctrl = ReactiveController(gains, control)
+    rec = run_trial(spec, r, ctrl, seed=s, config=trial).summary()
+    rec["J"] = ctrl.cost() if ctrl.log["e"] else None
+    return rec
+
+
 def evaluate(object_name: str, route: str, trials: int = 10, gains=None, fixed_force_n: float | None = None,
              seed: int = 0, control: ReactiveConfig = ReactiveConfig(), trial: TrialConfig = TrialConfig(),
-             on_trial: Callable[[dict], None] | None = None) -> dict:
+             on_trial: Callable[[dict], None] | None = None, workers: int = 1, backend: str = "local",
+             address: str | None = None) -> dict:
     """``trials`` seeded trials (seeds ``EVAL_SEED_BASE + 1000 * seed + i``) of ``gains`` (or of
     the fixed-force grasp when ``fixed_force_n`` is given) on ``route``; success rate and the
-    count of every outcome."""
+    count of every outcome. Trials run on ``workers`` local processes or on Ray (see
+    :mod:`grasping.parallel`); ``on_trial`` sees them in seed order whatever the backend."""
+    from grasping.parallel import imap_unordered
+
     require(trials >= 1, "trials", "a positive number of trials", trials)
-    spec = get_object(object_name)
-    r = get_route(route)
+    get_object(object_name), get_route(route)  # fail early on a bad name
     counts = {k: 0 for k in OUTCOMES}
-    records = []
-    for i in range(trials):
-        s = EVAL_SEED_BASE + 1000 * seed + i
-        if fixed_force_n is not None:
-            res = run_trial(spec, r, FixedForceController(fixed_force_n), seed=s, config=trial)
-            rec = res.summary()
-        else:
-            ctrl = ReactiveController(gains, control)
-            res = run_trial(spec, r, ctrl, seed=s, config=trial)
-            rec = res.summary()
-            rec["J"] = ctrl.cost() if ctrl.log["e"] else None
-        counts[rec["outcome"]] += 1
-        records.append(rec)
-        if on_trial is not None:
-            on_trial(rec)
+    g = None if gains is None else tuple(float(v) for v in np.asarray(gains).ravel())
+    tasks = [(object_name, route, EVAL_SEED_BASE + 1000 * seed + i, g, fixed_force_n, control, trial)
+             for i in range(trials)]
+    by_seed: dict[int, dict] = {}
+    records: list[dict] = []
+    for task, rec in imap_unordered(_eval_trial, tasks, workers=workers, backend=backend, address=address):
+        by_seed[task[2]] = rec
+        while len(records) < trials and tasks[len(records)][2] in by_seed:
+            rec = by_seed[tasks[len(records)][2]]
+            counts[rec["outcome"]] += 1
+            records.append(rec)
+            if on_trial is not None:
+                on_trial(rec)
     out = {"object": object_name, "route": route, "trials": trials,
            "success_rate": counts["success"] / trials, "counts": counts,
            "max_normal_n": max(r["max_normal_n"] for r in records),

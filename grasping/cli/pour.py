@@ -22,6 +22,9 @@ def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     if workers:
         p.add_argument("--workers", type=int, default=1, help="worker processes for the trials (default 1)")
+        p.add_argument("--backend", choices=("local", "ray"), default="local",
+                       help="run the trials on local processes (default) or on Ray")
+        p.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
 
 
 def register(top, groups) -> None:
@@ -129,7 +132,8 @@ def _eval_bottle(args) -> int:
         raise InputError(f"--repetitions: expected a positive integer, got {args.repetitions}")
     model = args.model if (args.model is not None or args.theta is not None) else DEFAULT_MODEL
     policy = resolve_policy(model, args.theta)
-    rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers)
+    rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers,
+                   backend=args.backend, address=args.address)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful "
                             f"({100 * rep['success_rate']:.0f} %), failures {rep['failures']}")
 
@@ -139,5 +143,6 @@ def _eval_grid(args) -> int:
 
     _check_workers(args)
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
-    rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers)
+    rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
+                      backend=args.backend, address=args.address)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")

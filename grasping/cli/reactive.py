@@ -33,6 +33,10 @@ def register(top, groups) -> None:
     ev.add_argument("--route", default="pick-place", choices=("train", "pick-place", "shake"))
     ev.add_argument("--trials", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="selects the block of trial seeds")
+    ev.add_argument("--workers", type=int, default=1, help="worker processes for the trials (default 1)")
+    ev.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="run the trials on local processes (default) or on Ray")
+    ev.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
     add_json_flag(ev)
     ev.set_defaults(func=_eval)
 
@@ -106,7 +110,8 @@ def _eval(args: argparse.Namespace) -> int:
         raise InputError(f"--fixed-force: expected a force in (0, 40] N, got {args.fixed_force}")
     bar = _progress(args.trials, f"eval {args.object} {args.route}")
     res = evaluate(args.object, args.route, trials=args.trials, gains=gains, fixed_force_n=args.fixed_force,
-                   seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])))
+                   seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),
+                   workers=args.workers, backend=args.backend, address=args.address)
     bar.close()
     res["gains_source"] = "fixed-force" if args.fixed_force is not None else args.gains
     if args.json:

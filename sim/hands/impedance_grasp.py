@@ -26,7 +26,7 @@ from graspchain.config import require
 from graspchain.errors import InputError
 from sim.hands.impedance import (FingertipContact, ImpedanceHand, ImpedanceHandConfig, Preshape, fingertip_contacts,
                                  preshape_fingertips, rest_lengths_of)
-from sim.objects import BoxSpec, FrustumSpec, get
+from sim.objects import BottleSpec, BoxSpec, FrustumSpec, get
 from sim.objects.base import yaw_quaternion
 from sim.tactile import BioTacArray, BioTacConfig
 
@@ -61,12 +61,12 @@ class GraspSetup:
 
 def grasp_geometry(spec, preshape: Preshape, fingertip_radius_m: float):
     """``(grasp height above the object's base (m), yaw of the object (rad), fingertip centres
-    (3, 3) hand frame touching the surface, shape)`` for a box or frustum preset.
+    (3, 3) hand frame touching the surface, shape)`` for a box, frustum or bottle preset.
 
     The grasp height is the centre of mass height; a box is turned so that its thinner side
     faces the fingers (the opposition axis along its thinner horizontal size).
     """
-    if isinstance(spec, FrustumSpec):
+    if isinstance(spec, (FrustumSpec, BottleSpec)):
         z = float(spec.mass_properties()[1][2])
         widths = tuple(float(spec.radius_at(z + h)) for h in preshape.heights_m)
         shape, yaw = "round", 0.0
@@ -76,7 +76,7 @@ def grasp_geometry(spec, preshape: Preshape, fingertip_radius_m: float):
         widths = min(sx, sy) / 2.0
         shape, yaw = "flat", (0.0 if sx <= sy else np.pi / 2)
     else:
-        raise InputError(f"impedance grasp: object {spec.name!r} is a {spec.family}; expected a box or a frustum")
+        raise InputError(f"impedance grasp: object {spec.name!r} is a {spec.family}; expected a box, a frustum or a bottle")
     touching = preshape_fingertips(widths, dataclasses.replace(preshape, gap_m=0.0),
                                    shape, fingertip_radius_m)
     return z, yaw, touching, shape
@@ -99,29 +99,33 @@ class Grasp:
 
     def set_mass(self, mass_kg: float) -> None:
         """Change the object's mass (pepper poured in), scaling its inertia with it."""
-        b = self.hand.bullet
-        info = b.getDynamicsInfo(self.body, -1)
-        old, inertia = info[0], np.asarray(info[2])
-        b.changeDynamics(self.body, -1, mass=float(mass_kg),
-                         localInertiaDiagonal=(inertia * float(mass_kg) / old).tolist())
+        set_body_mass(self.hand.bullet, self.body, mass_kg)
 
     @property
     def mass_kg(self) -> float:
         return float(self.hand.bullet.getDynamicsInfo(self.body, -1)[0])
 
 
+def set_body_mass(bullet, body: int, mass_kg: float) -> None:
+    """Set a single-link body's mass (kg), scaling its inertia with it."""
+    info = bullet.getDynamicsInfo(body, -1)
+    old, inertia = info[0], np.asarray(info[2])
+    bullet.changeDynamics(body, -1, mass=float(mass_kg), localInertiaDiagonal=(inertia * float(mass_kg) / old).tolist())
+
+
 def build_grasp(world, setup: GraspSetup, hand_config: ImpedanceHandConfig = ImpedanceHandConfig(),
                 sensor_config: BioTacConfig = BioTacConfig()) -> Grasp:
     """Put the object of ``setup`` into a new hand in ``world`` and let it go (see module doc)."""
     spec = get(setup.object_name)
-    if not hasattr(spec, "mass"):
-        raise InputError(f"impedance grasp: object {setup.object_name!r} has no settable mass")
-    spec = spec.replace(mass=float(setup.mass_kg))
+    if hasattr(spec, "mass"):
+        spec = spec.replace(mass=float(setup.mass_kg))
     r = hand_config.fingertip_radius_m
     z, yaw, touching, shape = grasp_geometry(spec, setup.preshape, r)
     palm = np.array([0.0, 0.0, setup.palm_height_m])
     b = world.bullet
     body = spec.build(b, palm - [0.0, 0.0, z], yaw=yaw)
+    if not hasattr(spec, "mass"):  # a bottle: its mass follows its fill; set the one asked for
+        set_body_mass(b, body, setup.mass_kg)
     com = np.asarray(b.getBasePositionAndOrientation(body)[0])
     holder = b.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], com.tolist(),
                                 childFrameOrientation=yaw_quaternion(yaw))

@@ -79,3 +79,56 @@ def test_grasp_block_from_the_committed_global_model():
     block = grasp_block({"grasp_radius_m": 0.031, "grasp_height_m": 0.082})
     _check_block(block, 0.082)
     assert block["model"] == "global-bo"
+
+
+def _exploding_world():
+    """A World class whose first instance throws every body upwards at 10 km/s on step 60."""
+    from sim.world import World
+
+    class Exploding(World):
+        built = 0
+
+        def __init__(self, *args, **kwargs):
+            Exploding.built += 1
+            self._kick_at = 60 if Exploding.built == 1 else -1
+            self._steps = 0
+            super().__init__(*args, **kwargs)
+
+        def step(self, n: int = 1) -> None:
+            for _ in range(int(n)):
+                self._steps += 1
+                if self._steps == self._kick_at:
+                    b = self.bullet
+                    for k in range(b.getNumBodies()):
+                        b.resetBaseVelocity(b.getBodyUniqueId(k), [0, 0, 1e4], [0, 0, 0])
+                super().step(1)
+
+    return Exploding
+
+
+@pytest.mark.slow
+def test_physics_blow_up_is_a_recorded_failure_and_the_job_goes_on(monkeypatch):
+    import sim.tasks.pour as task
+    from grasping.pour import run_episodes
+
+    monkeypatch.setattr(task, "World", _exploding_world())
+    eps = [Episode("bottle-a", (0.0, 0.0), seed=s, theta=(6.1, 2.6, 6.8, 0.0)) for s in (7, 8)]
+    first, second = run_episodes(eps)
+    assert first["failure"] == "physics" and not first["success"] and "m/s" in first["physics_error"]
+    assert second["failure"] != "physics" and "physics_error" not in second and second["sim_time_s"] > 1.0
+
+
+@pytest.mark.slow
+def test_episodes_on_ray_are_identical_to_local():
+    pytest.importorskip("ray", reason="Ray is not installed (pip install 'graspchain[ray]')")
+    from grasping.pour import run_episodes
+
+    eps = [Episode("bottle-a", (0.0, 0.0), seed=s, theta=(1.6, 1.6, 1.6, 0.0)) for s in (3, 4, 5)]
+    seen = []
+    local = run_episodes(eps, workers=1)
+    remote = run_episodes(eps, workers=2, backend="ray", progress=lambda r: seen.append(r["seed"]))
+    assert seen == [3, 4, 5]  # progress (what logs are written from) runs in episode order
+    for a, b in zip(local, remote):
+        a, b = dict(a), dict(b)
+        a.pop("wall_time_s"), b.pop("wall_time_s")
+        assert a == b
