@@ -93,18 +93,35 @@ def _has_infer() -> bool:
 def _infer_in_process(folder: Path) -> dict:
     import numpy as np
 
-    from perception.io import read_camera, read_depth, read_rgb
-    from perception.pipeline import perceive
+    from grasping.chain import add_plans
+    from perception import io as pio
+    from perception.pipeline import analyse
 
-    rgb = read_rgb(folder / "rgb.png")
-    cam = read_camera(folder / "camera.json")
-    depth = read_depth(folder / "depth.png", cam, rgb.shape)
-    times = []
+    rgb = pio.read_rgb(folder / "rgb.png")
+    cam = pio.read_camera(folder / "camera.json")
+    depth = pio.depth_to_metres(pio.read_depth(folder / "depth.png", (rgb.shape[1], rgb.shape[0])), cam.depth_scale)
+    perceive, plans = [], []
     for _ in range(5):
         t0 = time.perf_counter()
-        perceive(rgb, depth, cam.K, cam.R, cam.t)
+        result = analyse(rgb, depth, cam.K, cam.R, cam.t).to_json()
+        t1 = time.perf_counter()
+        add_plans(result)
+        perceive.append(t1 - t0)
+        plans.append(time.perf_counter() - t1)
+    return {"infer_perception_ms_median": round(1000 * float(np.median(perceive)), 1),
+            "infer_plans_ms_median": round(1000 * float(np.median(plans)), 1)}
+
+
+def pour_trial_seconds(n: int = 2) -> dict:
+    """Wall time of one seed-001 episode (scene, render, perception, physics trial) in process."""
+    from grasping.pour import Episode, run_episode
+
+    times = []
+    for seed in range(n):
+        t0 = time.perf_counter()
+        run_episode(Episode("bottle-a", (0.0, 0.0), seed=seed, theta=(3.0, 2.4, 4.7, 0.0)))
         times.append(time.perf_counter() - t0)
-    return {"infer_in_process_ms_median": round(1000 * float(np.median(times)), 1)}
+    return {"pour_episode_seconds_mean": round(sum(times) / n, 2), "pour_episodes_timed": n}
 
 
 def projection(scenes_per_s_per_machine: float | None, trial_seconds: float | None) -> dict:
@@ -130,9 +147,16 @@ def main() -> int:
                         help="measured seconds per pour trial (from bench/bottle.py) for the projection")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    figures = dataset_throughput(args.scenes)
+    import os
+
+    figures = {"load_average_at_start": [round(v, 2) for v in os.getloadavg()], "cpus": os.cpu_count()}
+    figures.update(dataset_throughput(args.scenes))
     figures.update(demo_and_infer())
-    figures.update(projection(figures.get("scenes_per_s_local_2"), args.trial_seconds))
+    if args.trial_seconds is None:
+        figures.update(pour_trial_seconds())
+    trial = args.trial_seconds or figures.get("pour_episode_seconds_mean")
+    figures.update(projection(figures.get("scenes_per_s_local_2"), trial))
+    figures["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
     if args.json:
         print(json.dumps(figures, sort_keys=True))
     else:

@@ -9,6 +9,11 @@ For every perceived bottle:
 - ``"impedance"``: the stability model (seed 002) for the three-fingertip impedance hand:
   ``{"model": "gmm-stability", "rest_length_m": [L1, L2, L3], "stiffness": [K1, K2, K3]}``.
 
+For every perceived sheet, when the soft gripper's back IR image at the ratchet-lock depth is
+given (``--sheet-back-image``: the seed-003 initial grasp reads that camera, not the table
+view): ``"grasp": {"model": "ae-grnn", "close_distance_m", "features_dim", "epsilon",
+"model_dir"}`` (:func:`grasping.sheet.grasp_block`). Without it sheets get no ``grasp`` block.
+
 Models load once per process from ``trained/`` (or the paths given); everything here reads only
 the perception result.
 """
@@ -52,13 +57,21 @@ def bottle_impedance(bottle: dict, model: str | Path | None = None) -> dict:
     return plan_impedance(float(bottle["grasp_radius_m"]), float(bottle["height_m"]), model=str(model or DEFAULT_MODEL))
 
 
-def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_model: str | Path | None = None) -> dict:
+def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_model: str | Path | None = None,
+              sheet_back_image=None, sheet_models: str | Path | None = None) -> dict:
     """Add the ``grasp`` and ``impedance`` blocks to every bottle of an ``infer`` result (in place,
     and returned). Model files are loaded (and checked) first: a missing or corrupt one raises
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
     from grasping.impedance_plan import DEFAULT_MODEL, _load
 
+    sheets = [o for o in result.get("objects", []) if o.get("class") == "sheet"]
+    if sheets and sheet_back_image is not None:
+        from grasping.sheet import DEFAULT_DIR, grasp_block
+
+        block = grasp_block(sheet_back_image, folder=sheet_models or DEFAULT_DIR)
+        for obj in sheets:
+            obj["grasp"] = dict(block)
     bottles = [o for o in result.get("objects", []) if o.get("class") == "bottle"]
     if not bottles:
         return result

@@ -64,6 +64,22 @@ def _local(func, args, workers, init, init_args) -> Iterator[tuple[Any, Any]]:
 _END = object()
 
 
+def _reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast on a cluster address nobody listens at (``ray.init`` retries for minutes)."""
+    import socket
+
+    if address == "auto":
+        return
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise InputError(f"--address: expected HOST:PORT, ray://HOST:PORT or auto, got {address!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise InputError(f"--address {address}: no Ray cluster answers there ({exc.strerror or exc})") from None
+
+
 def _ray(func, args, workers, init, init_args, address, max_retries) -> Iterator[tuple[Any, Any]]:
     try:
         import ray
@@ -104,18 +120,26 @@ def _ray(func, args, workers, init, init_args, address, max_retries) -> Iterator
                 pending[remote.remote(func, init, init_args, nxt)] = nxt
 
 
-def imap_unordered(func: Callable[[Any, Any], Any], args: Iterable, *, workers: int = 1, backend: str = "local",
-                   address: str | None = None, init: Callable | None = None, init_args: tuple = (),
-                   max_retries: int = 3) -> Iterator[tuple[Any, Any]]:
-    """Yield ``(arg, func(ctx, arg))`` for every ``arg`` as results arrive (see the module doc).
-
-    ``func`` and ``init`` must be module-level functions (they are sent by reference)."""
+def check_backend(backend: str = "local", workers: int = 1, address: str | None = None) -> None:
+    """Raise :class:`InputError` for a bad backend, worker count or unreachable Ray address
+    (call before writing anything)."""
     if backend not in BACKENDS:
         raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
     if workers < 1:
         raise InputError(f"--workers: expected a positive integer, got {workers}")
     if address and backend != "ray":
         raise InputError("--address is only used with --backend ray")
+    if address:
+        _reachable(address)
+
+
+def imap_unordered(func: Callable[[Any, Any], Any], args: Iterable, *, workers: int = 1, backend: str = "local",
+                   address: str | None = None, init: Callable | None = None, init_args: tuple = (),
+                   max_retries: int = 3) -> Iterator[tuple[Any, Any]]:
+    """Yield ``(arg, func(ctx, arg))`` for every ``arg`` as results arrive (see the module doc).
+
+    ``func`` and ``init`` must be module-level functions (they are sent by reference)."""
+    check_backend(backend, workers, address)
     if backend == "ray":
         return _ray(func, args, workers, init, init_args, address, max_retries)
     return _local(func, args, workers, init, init_args)

@@ -43,10 +43,32 @@ TITLES = {
     "scale": "Scale (issue 8): backends, demo, projections",
 }
 
+def _table41() -> list[Row]:
+    """Seed 000, Table 4.1: success of G_init and G_opt per object in both tests."""
+    seed = {"paper-cup": (40, 90, 60, 80), "water-bottle": (0, 100, 40, 100),
+            "small-milk-box": (30, 100, 60, 100), "big-milk-box": (0, 100, 30, 100)}
+    rows = []
+    for obj, pub in seed.items():
+        for k, test in enumerate(("pick-place", "shake")):
+            for j, ctrl in enumerate(("G_init", "G_opt")):
+                rows.append(Row(f"Table 4.1 {obj}, {test}, {ctrl}", f"{pub[2 * k + j]} %",
+                                ("table", obj, test, ctrl, "success_rate"), "%", 100.0))
+            rows.append(Row(f"Table 4.1 {obj}, {test}, fixed 20 N (ours only)", "—",
+                            ("table", obj, test, "fixed_force", "success_rate"), "%", 100.0))
+    return rows
+
+
 COMPARISONS: dict[str, list[Row]] = {
     "foundation": [
         Row("render 640x480 (median)", "about 85 ms (our notes)", ("render_ms_640x480_median",), "ms"),
         Row("settle: largest residual speed after 2 s", "at rest", ("settle_max_speed_mps",), "m/s"),
+    ],
+    "reactive": _table41() + [
+        Row("Fig. 4.7: iteration at which BO first beats the manual grid", "within 10 (target)",
+            ("fig47", "bo_first_beats_grid_at_iteration")),
+        Row("Fig. 4.7: best J found by BO (30 iterations)", "—", ("fig47", "bo_best_J")),
+        Row("Fig. 4.7: best J of the 27-point grid", "—", ("fig47", "grid_best_J")),
+        Row("F/T cross-check: static contact sum vs joint sensor", "—", ("ft", "static_max_abs_diff_n"), "N"),
     ],
 }
 

@@ -86,6 +86,18 @@ def read_rgb(path: str | Path) -> np.ndarray:
     return cv2.cvtColor(_decode(path, "RGB image", (h, w, 3), np.uint8), cv2.COLOR_BGR2RGB)
 
 
+def read_gray(path: str | Path, what: str = "IR image", size: tuple[int, int] | None = None) -> np.ndarray:
+    """(H, W) uint8 image from an 8-bit single-channel PNG; ``size = (width, height)`` it must have."""
+    path = Path(path)
+    w, h, depth, color = png_header(path, what)
+    if depth != 8 or color != 0:
+        raise InputError(f"{what} is {depth}-bit {_COLOR_TYPES.get(color, f'colour type {color}')} "
+                         f"(expected an 8-bit single-channel PNG)", source=str(path))
+    if size is not None and (w, h) != tuple(size):
+        raise InputError(f"{what} is {w}x{h} pixels (expected {size[0]}x{size[1]})", source=str(path))
+    return _decode(path, what, (h, w), np.uint8)
+
+
 def read_depth(path: str | Path, size: tuple[int, int] | None = None) -> np.ndarray:
     """(H, W) uint16 depth PNG (0 = no reading); ``size = (width, height)`` it must have."""
     path = Path(path)

@@ -29,6 +29,9 @@ def register(top, groups) -> None:
                         help="global BO model for the bottles' grasp block (default trained/global-bo.npz)")
     parser.add_argument("--stability-model", default=None,
                         help="stability GMM for the impedance block (default trained/stability-gmm.npz)")
+    parser.add_argument("--sheet-back-image", default=None,
+                        help="the soft gripper's back IR image (8-bit grey PNG, 256x192) at the lock depth: "
+                             "adds the sheets' grasp block (seed 003)")
     parser.add_argument("--no-plans", action="store_true", help="perception only: no grasp/impedance blocks")
     parser.set_defaults(func=_infer)
 
@@ -82,7 +85,9 @@ def _infer(args: argparse.Namespace) -> int:
     if not args.no_plans:
         from grasping.chain import GLOBAL_BO, add_plans
 
-        add_plans(result, global_model=args.global_model or GLOBAL_BO, stability_model=args.stability_model)
+        back = pio.read_gray(args.sheet_back_image, "sheet back image", (256, 192)) if args.sheet_back_image else None
+        add_plans(result, global_model=args.global_model or GLOBAL_BO, stability_model=args.stability_model,
+                  sheet_back_image=back)
     try:
         if args.out:
             atomic_write_json(args.out, result)

@@ -34,7 +34,7 @@ from graspchain.io import TMP_PREFIX, atomic_write_json, dumps_json, ensure_writ
 from graspchain.modelfile import sha256_bytes
 
 from grasping.dataset.spec import KINDS
-from grasping.parallel import imap_unordered
+from grasping.parallel import check_backend, imap_unordered
 
 FORMAT = "graspchain-dataset"
 FORMAT_VERSION = 1
@@ -160,6 +160,7 @@ def run_job(spec, out: str | Path, *, spec_path: str = "job spec", workers: int 
 
     t0 = time.perf_counter()
     out = Path(out)
+    check_backend(backend, workers, address)
     _check_out_dir(out, spec, resume, spec_path)
     meta = {"format": FORMAT, "format_version": FORMAT_VERSION, "kind": spec.kind, "spec": to_mapping(spec),
             "spec_sha256": spec_hash(spec), "items": spec.items, "packages": package_versions(),

@@ -36,6 +36,10 @@ def test_bad_backend_arguments():
         imap_unordered(_square, [1], workers=0)
     with pytest.raises(InputError, match="address"):
         imap_unordered(_square, [1], address="10.0.0.1:6379")
+    with pytest.raises(InputError, match="no Ray cluster answers"):  # fails in seconds, not minutes
+        imap_unordered(_square, [1], backend="ray", address="127.0.0.1:1")
+    with pytest.raises(InputError, match="HOST:PORT"):
+        imap_unordered(_square, [1], backend="ray", address="nowhere")
 
 
 @pytest.mark.slow
@@ -67,3 +71,26 @@ def test_ray_job_is_identical_and_survives_a_killed_worker(tmp_path):
     assert result.content_sha256 == local.content_sha256 and result.made == 4
     files = lambda d: sorted(p.relative_to(d) for p in d.rglob("*") if p.is_file())  # noqa: E731
     assert files(tmp_path / "ray") == files(tmp_path / "local")
+
+
+@pytest.mark.slow
+def test_resume_works_across_backends(tmp_path):
+    """A job interrupted under one backend (here: an item missing) is finished by the other,
+    and the bytes equal a clean local run."""
+    ray = pytest.importorskip("ray", reason="Ray is not installed (pip install 'graspchain[ray]')")
+    from grasping.dataset.spec import load_job as load
+
+    spec = load(SPEC)
+    ref = run_job(spec, tmp_path / "ref", progress=False)
+    out = tmp_path / "ds"
+    run_job(spec, out, progress=False)
+    for scene in sorted((out / "train").iterdir())[:2]:
+        (scene / "rgb" / "000000.png").unlink()
+    try:
+        resumed = run_job(spec, out, resume=True, progress=False, backend="ray", workers=2)
+    finally:
+        ray.shutdown()
+    assert resumed.repaired == 2 and resumed.content_sha256 == ref.content_sha256
+    (sorted((out / "train").iterdir())[0] / "depth" / "000000.png").unlink()
+    back = run_job(spec, out, resume=True, progress=False, backend="local")
+    assert back.repaired == 1 and back.content_sha256 == ref.content_sha256

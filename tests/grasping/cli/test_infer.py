@@ -181,3 +181,33 @@ def test_usage_errors(capsys, files, tmp_path):
     assert code == 2 and "scene folder not found" in err
     code, out, err = _run(capsys, "--scene", tmp_path, "--rgb", files["rgb"])
     assert code == 2 and "not both" in err
+
+
+def test_sheet_grasp_block_from_the_back_image(files, tmp_path, capsys):
+    """With the soft gripper's back IR image at the lock depth, sheets get the AE+GRNN block
+    (the same close distance the learned initial grasp uses); a wrong image is one line, exit 2."""
+    from grasping.sheet import SheetModels
+    from sim.objects import get
+    from sim.sheet_task import Episode, SheetScene, SheetTaskConfig
+
+    config = SheetTaskConfig()
+    scene = SheetScene(get("pattern-sheet"), Episode.draw(get("pattern-sheet"), config, np.random.default_rng(5)),
+                       config, seed=5)
+    try:
+        scene.execute("down", config.approach_height_m - config.down_height_m)
+        image = scene.back_image()
+    finally:
+        scene.close()
+    back = tmp_path / "back.png"
+    cv2.imwrite(str(back), image)
+    code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                          "--sheet-back-image", back)
+    assert code == 0, err
+    sheet = next(o for o in json.loads(out)["objects"] if o["class"] == "sheet")
+    assert sheet["grasp"]["model"] == "ae-grnn"
+    assert sheet["grasp"]["close_distance_m"] == pytest.approx(SheetModels.load().close_distance(image))
+    assert 0.0 <= sheet["grasp"]["close_distance_m"] <= 0.05
+    cv2.imwrite(str(back), image[:100])
+    code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                          "--sheet-back-image", back)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and "back.png" in err
