@@ -319,6 +319,8 @@ def main(argv=None) -> int:
         out["fig47"] = fig47("water-bottle", img)
     log("traces")
     out["traces"] = traces(img)
+    out["plots"] = [str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
+                    for p in [img / "reactive_fig47.png", *(img / name for name in out["traces"])] if p.is_file()]
     out["wall_s"] = round(time.perf_counter() - t0, 1)
     if args.json:
         print(json.dumps(out, sort_keys=True))

@@ -135,8 +135,9 @@ def _plots(topic: str, data: dict, runs_dir: Path, out: Path) -> list[str]:
     candidates = [Path(p) for p in data.get("plots", []) if isinstance(p, str)]
     candidates += sorted(runs_dir.glob(f"{topic}*.png"))
     for src in candidates:
-        if not src.is_absolute() and not src.exists():
-            src = runs_dir / src
+        if not src.is_absolute():  # relative to the working folder, the runs folder or one above it
+            bases = [Path.cwd(), runs_dir, *runs_dir.resolve().parents]
+            src = next((b / src for b in bases if (b / src).is_file()), src)
         if src.is_file() and src.suffix == ".png":
             dst = out / "img" / f"{topic}-{src.name}" if not src.name.startswith(topic) else out / "img" / src.name
             dst.parent.mkdir(parents=True, exist_ok=True)
