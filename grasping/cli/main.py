@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "grasping.cli.pour",
     "grasping.cli.stability",
     "grasping.cli.reactive",
+    "grasping.cli.bench",
 )
 
 
