@@ -183,6 +183,7 @@ def test_usage_errors(capsys, files, tmp_path):
     assert code == 2 and "not both" in err
 
 
+@pytest.mark.slow
 def test_sheet_grasp_block_from_the_back_image(files, tmp_path, capsys):
     """With the soft gripper's back IR image at the lock depth, sheets get the AE+GRNN block
     (the same close distance the learned initial grasp uses); a wrong image is one line, exit 2."""
