@@ -413,27 +413,51 @@ def plots(curves: dict | None, hand: dict | None) -> list[str]:
             runs.append((f"BO {b}", [r for r in TrialLog(log).read() if r.get("event") == "trial"], True))
     grid_log = RUNS / "grid-bottle-a-s0.jsonl"
     if grid_log.is_file():
-        runs.append(("grid bottle-a", sorted((r for r in TrialLog(grid_log).read() if r.get("event") == "trial"),
-                                            key=lambda r: r["trial"]), False))
+        runs.append(("grid (375) bottle-a", sorted((r for r in TrialLog(grid_log).read() if r.get("event") == "trial"),
+                                                  key=lambda r: r["trial"]), False))
     if runs:
         fig, axes = plt.subplots(2, len(runs), figsize=(4 * len(runs), 7), squeeze=False)
         for k, (title, trials, staged) in enumerate(runs):
             X = np.array([t["x"] for t in trials])
             y = np.array([t["y"] for t in trials])
+            ok = y <= SUCCESS_PENALTY
             sc = axes[0, k].scatter(X[:, 0], X[:, 2], c=y, cmap="RdYlGn_r", vmin=-300, vmax=100, s=18)
+            axes[0, k].scatter(X[ok, 0], X[ok, 2], facecolors="none", edgecolors="k", s=40, lw=0.6)
             axes[0, k].set_xlabel("thumb (rad)")
             axes[0, k].set_ylabel("middle-ring-little (rad)")
-            axes[0, k].set_title(title)
+            axes[0, k].set_title(f"{title}: {int(ok.sum())}/{len(y)} successful", fontsize=9)
             axes[1, k].plot(np.arange(1, len(y) + 1), y, ".-", lw=0.8)
             axes[1, k].set_xlabel("iteration")
             axes[1, k].set_ylabel("penalty P")
             if staged:
                 for v in (5.5, 55.5):
                     axes[1, k].axvline(v, color="k", ls="--", lw=0.8)
-        fig.colorbar(sc, ax=axes[0, :].tolist(), label="P")
+        fig.colorbar(sc, ax=axes[0, :].tolist(), label="P (circled: full task)")
         fig.savefig(IMG / "bottle_fig3.png", dpi=100)
         plt.close(fig)
         made.append("docs/img/bottle_fig3.png")
+    eff = _maybe("efficiency")
+    if eff:
+        methods = list(eff["methods"])
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+        for k, m in enumerate(methods):
+            rows = eff["methods"][m]["per_seed"].values()
+            firsts = [r["first_success_trial"] or eff["trials"] + 1 for r in rows]
+            shares = [100 * r["success_share"] for r in rows]
+            axes[0].scatter([k] * len(firsts), firsts, color="C0", s=20)
+            axes[0].scatter([k], [eff["methods"][m]["first_success_mean"]], color="C3", marker="_", s=400)
+            axes[1].scatter([k] * len(shares), shares, color="C0", s=20)
+            axes[1].scatter([k], [100 * eff["methods"][m]["success_share_mean"]], color="C3", marker="_", s=400)
+        for ax, label in zip(axes, ("trials to the first full-task success", "successful trials (%)")):
+            ax.set_xticks(range(len(methods)))
+            ax.set_xticklabels(methods, fontsize=8)
+            ax.set_ylabel(label)
+        axes[0].set_yscale("log")
+        fig.suptitle(f"Bottle A, {eff['trials']} trials, seeds {eff['seeds']} (dots: seeds, bars: mean)", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(IMG / "bottle_efficiency.png", dpi=100)
+        plt.close(fig)
+        made.append("docs/img/bottle_efficiency.png")
     return made
 
 
@@ -458,6 +482,7 @@ def main(argv=None) -> int:
     if "efficiency" in parts:
         out["efficiency"] = bench_efficiency([p for p in args.peers.split(",") if p], args.trials,
                                              [int(v) for v in args.seeds.split(",")], args.workers)
+        atomic_write_json(CACHE / "efficiency.json", out["efficiency"])
     if "modes" in parts:
         out["modes"] = bench_modes()
     if "validation" in parts:

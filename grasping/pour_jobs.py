@@ -29,7 +29,8 @@ import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text
-from grasping.pour import Episode, EpisodeConfig, observe, placement, run_episode, run_episodes, validation_episodes
+from grasping.pour import (ROBUST_KAPPA, Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
+                           validation_episodes)
 from learning.bo import BayesianOptimizer, hey5_domain, run_two_stage
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel
@@ -190,12 +191,21 @@ def _run_report(log: TrialLog, opt: BayesianOptimizer) -> dict:
             "mean_ask_s": float(np.mean(asks)) if asks else None}
 
 
-def predicted_optimum(opt: BayesianOptimizer) -> tuple[np.ndarray, float]:
-    """The model's optimum: the current-domain point of least posterior mean (the theta the seed
-    validates for an individual model)."""
-    mean = opt.posterior().mean()
-    i = int(np.argmin(mean))
-    return opt.domain.point(i), float(mean[i])
+def predicted_optimum(opt: BayesianOptimizer, kappa: float = ROBUST_KAPPA,
+                      candidates: int = 4096) -> tuple[np.ndarray, float]:
+    """The model's optimum (the theta the seed validates for an individual or fine-tuned
+    model): among the ``candidates`` current-domain points of least posterior mean, the one of
+    least ``mean + kappa * std`` (the global model's robust choice, ``kappa = 0``: the least
+    mean); returns it and its predicted mean."""
+    post = opt.posterior()
+    mean = post.mean()
+    if kappa == 0:
+        i = int(np.argmin(mean))
+        return opt.domain.point(i), float(mean[i])
+    m = min(candidates, mean.size)
+    idx = np.sort(np.argpartition(mean, m - 1)[:m]) if m < mean.size else np.arange(mean.size)
+    j = int(idx[int(np.argmin(mean[idx] + kappa * post.std_at(idx)))])
+    return opt.domain.point(j), float(mean[j])
 
 
 def load_run(log_path) -> BayesianOptimizer:
@@ -242,7 +252,7 @@ def train_global(logs: Sequence, out_path) -> dict:
     path = model.save(out_path)
     best = {}
     for name, r in zip(names, rs):
-        theta, pred, std = model.best_for(float(np.median(r)))
+        theta, pred, std = model.best_for(float(np.median(r)), kappa=ROBUST_KAPPA)
         best[name] = {"radius_m": float(np.median(r)), "theta": theta.tolist(), "predicted_penalty": pred,
                       "penalty_std": std}
     return {"model": str(path), "bottles": names, "samples": int(sum(len(y) for y in ys)), "best_for": best}
@@ -265,7 +275,7 @@ def finetune(bottle: str, model_path, log_path, *, trials: int = 20, seed: int =
     log, records = _open_log(log_path, job, resume)
     prior = model.prior_for(job["radius_m"])
     opt = BayesianOptimizer(hey5_domain(), prior_mean=prior, random_state=int(seed))
-    before = model.best_for(job["radius_m"])
+    before = model.best_for(job["radius_m"], kappa=ROBUST_KAPPA)
     _run_bo(opt, log, records, job, bottle, seed, int(trials), 0, config, f"finetune {bottle}")
     report = _run_report(log, opt)
     report["before"] = {"theta": before[0].tolist(), "predicted_penalty": before[1]}
