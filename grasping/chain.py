@@ -3,7 +3,7 @@
 For every perceived bottle:
 
 - ``"grasp"``: the global Bayesian-optimisation model (seed 001) queried at the perceived grasp
-  radius: ``{"model": "global-bo", "thumb_rad", "index_rad", "mrl_rad", "height_offset_m",
+  radius (read to 0.5 mm; the least ``mean + std`` among its 4,096 least-mean grid points): ``{"model": "global-bo", "thumb_rad", "index_rad", "mrl_rad", "height_offset_m",
   "grasp_height_m", "predicted_penalty", "penalty_std"}``; ``grasp_height_m`` is the perceived
   grasp height plus the model's height offset (metres above the base);
 - ``"impedance"``: the stability model (seed 002) for the three-fingertip impedance hand:
@@ -20,7 +20,6 @@ the perception result.
 
 from __future__ import annotations
 
-from functools import lru_cache
 from pathlib import Path
 
 from graspchain.errors import InputError
@@ -29,25 +28,22 @@ TRAINED = Path(__file__).resolve().parents[1] / "trained"
 GLOBAL_BO = TRAINED / "global-bo.npz"
 
 
-@lru_cache(maxsize=4)
-def _global_model(path: str):
-    from learning.global_model import GlobalModel
-
-    return GlobalModel.load(path)  # threads over the grid chunks (up to 4)
-
-
 def bottle_grasp(bottle: dict, model: str | Path = GLOBAL_BO) -> dict:
-    """The ``"grasp"`` block for one perceived bottle (see the module docstring)."""
+    """The ``"grasp"`` block for one perceived bottle (see the module docstring): the same
+    policy the seed-001 validation measures (:func:`grasping.pour.grasp_block`: the robust
+    choice of the global model at the perceived radius, read to 0.5 mm)."""
+    from grasping.pour import grasp_block
+
     radius, height = bottle.get("grasp_radius_m"), bottle.get("grasp_height_m")
     if not isinstance(radius, (int, float)) or not radius > 0 or not isinstance(height, (int, float)):
         raise InputError(f"bottle {bottle.get('id')}: expected a positive grasp_radius_m and a grasp_height_m, "
                          f"got {radius!r} and {height!r}")
-    theta, penalty, std = _global_model(str(model)).best_for(float(radius))
-    thumb, index, mrl, offset = (float(v) for v in theta)
-    return {"model": "global-bo", "thumb_rad": round(thumb, 4), "index_rad": round(index, 4),
-            "mrl_rad": round(mrl, 4), "height_offset_m": round(offset, 4),
-            "grasp_height_m": round(float(height) + offset, 5),
-            "predicted_penalty": round(float(penalty), 2), "penalty_std": round(float(std), 2)}
+    block = grasp_block({"grasp_radius_m": float(radius), "grasp_height_m": float(height)}, str(model))
+    return {"model": "global-bo", **{k: round(float(block[k]), 4) for k in ("thumb_rad", "index_rad", "mrl_rad",
+                                                                            "height_offset_m")},
+            "grasp_height_m": round(float(block["grasp_height_m"]), 5),
+            "predicted_penalty": round(float(block["predicted_penalty"]), 2),
+            "penalty_std": round(float(block["penalty_std"]), 2)}
 
 
 def bottle_impedance(bottle: dict, model: str | Path | None = None) -> dict:
@@ -64,6 +60,7 @@ def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_m
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
     from grasping.impedance_plan import DEFAULT_MODEL, _load
+    from grasping.pour import _load_model
 
     sheets = [o for o in result.get("objects", []) if o.get("class") == "sheet"]
     if sheets and sheet_back_image is not None:
@@ -75,7 +72,7 @@ def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_m
     bottles = [o for o in result.get("objects", []) if o.get("class") == "bottle"]
     if not bottles:
         return result
-    _global_model(str(global_model))
+    _load_model(str(global_model))
     _load(str(stability_model or DEFAULT_MODEL))
     for obj in bottles:
         for key, planner in (("grasp", lambda o: bottle_grasp(o, global_model)),

@@ -138,7 +138,7 @@ def _load_model(model_path: str):
     if model_path not in _MODELS:
         from learning.global_model import GlobalModel
 
-        _MODELS[model_path] = GlobalModel.load(model_path, n_jobs=1)
+        _MODELS[model_path] = GlobalModel.load(model_path)  # threads over the grid chunks
     return _MODELS[model_path]
 
 
