@@ -40,7 +40,7 @@ from sim.depth_sensor import PRESETS as CAMERA_PRESETS
 from sim.scene import CameraRanges, ObjectGroup, SceneConfig, build_scene, sample_scene, sample_view, settle
 from sim.world import World
 
-DEMO_BOTTLE = "bottle-a"
+DEMO_BOTTLE = "bottle-d"
 DEMO_SHEET = "pattern-sheet"
 DEMO_SCENE = SceneConfig(objects=(ObjectGroup(DEMO_BOTTLE, (1, 1)), ObjectGroup(DEMO_SHEET, (1, 1))),
                          min_objects=2, max_objects=2, sheet_at_edge=1.0, area_m=(0.35, 0.25))
