@@ -174,8 +174,8 @@ def build(runs: str | Path, out: str | Path, packages: dict[str, str]) -> dict[s
         body.append(f"<h2>{html.escape(title)}</h2>")
         rows = COMPARISONS.get(topic, [])
         if rows:
-            md += ["| figure | seed (published) | ours |", "|---|---|---|"]
-            body.append("<table><tr><th>figure</th><th>seed (published)</th><th>ours</th></tr>")
+            md += ["| figure | seed (published) or target | ours |", "|---|---|---|"]
+            body.append("<table><tr><th>figure</th><th>seed (published) or target</th><th>ours</th></tr>")
             for r in rows:
                 ours = _fmt(_lookup(d, r.path), r.scale) + (f" {r.unit}" if r.unit and _lookup(d, r.path) is not None else "")
                 md.append(f"| {r.label} | {r.seed} | {ours} |")
