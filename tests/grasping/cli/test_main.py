@@ -45,7 +45,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path):
 
 
 def test_demo_writes_rgbd(tmp_path):
-    proc = run("demo", "--out", str(tmp_path), "--json")
+    proc = run("demo", "--out", str(tmp_path), "--parts", "", "--json")  # scene, perception and plans only
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     camera = json.loads((tmp_path / "camera.json").read_text())
@@ -55,4 +55,5 @@ def test_demo_writes_rgbd(tmp_path):
     depth = cv2.imread(str(tmp_path / "depth.png"), cv2.IMREAD_UNCHANGED)
     rgb = cv2.imread(str(tmp_path / "rgb.png"), cv2.IMREAD_UNCHANGED)
     assert depth.dtype.name == "uint16" and rgb.shape == (480, 640, 3) and depth.shape == (480, 640)
-    assert "bottle-a" in result["objects"]
+    assert result["truth"]["bottle"]["name"] == "bottle-d" and result["achieved"] == {}
+    assert {o["class"] for o in result["infer"]["objects"]} == {"bottle", "sheet"}
