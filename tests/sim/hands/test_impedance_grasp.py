@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from graspchain.errors import InputError
 from sim.hands.impedance_grasp import GraspSetup, SlipMonitor, build_grasp, grasp_geometry
 from sim.hands.impedance import Preshape
 from sim.objects import get
