@@ -14,7 +14,7 @@
      and places it back (:func:`sim.tasks.pour.run_trial`);
    - ``impedance``: the three-fingertip impedance hand holds the same bottle, empty, at the
      planned stiffness while liquid is poured in at ``liquid_rate_kgps`` until the grasp
-     slips steadily, is lost, or the bottle is full; once with the GMM monitoring and adapting
+     slips steadily, is lost, or 200 g are in; once with the GMM monitoring and adapting
      the grasp (:class:`grasping.adaptation.GraspAdaptation`) and once without, so the liquid
      held is compared in one run (the seed's Table II protocol, one run each);
    - ``sheet``: the sheet's learned initial grasp (AE + GRNN on the back IR image), the
@@ -154,7 +154,7 @@ def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_
         ended = "lost" if rec.lost else "steady-slip"
         held = slip["onset"] if slip["run"] else (float(mass[-1]) if mass.size else setup.mass_kg)
     else:
-        ended, held = "full", float(mass[-1])
+        ended, held = "filled", float(mass[-1])
     return {"ended": ended, "liquid_held_kg": round(float(held) - setup.mass_kg, 4),
             "final_stiffness_npm": [round(float(v), 1) for v in (rec.arrays["K"][-1] if rec.n else setup.stiffness_npm)],
             "modes": controller.counts if controller is not None else None, "sim_s": round(rec.n / sample_hz, 2),
@@ -162,7 +162,7 @@ def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_
                       "K_npm": rec.arrays["K"].mean(axis=1).tolist() if rec.n else []}}
 
 
-def impedance_part(bottle: dict, seed: int, rate_kgps: float) -> dict:
+def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 0.2) -> dict:
     """The impedance hand holds the empty bottle at the planned stiffness while liquid is added,
     with and without the GMM's monitoring and adaptation."""
     from grasping.impedance_plan import DEFAULT_MODEL, _load
@@ -175,8 +175,8 @@ def impedance_part(bottle: dict, seed: int, rate_kgps: float) -> dict:
     spec = get(DEMO_BOTTLE)
     k = tuple(float(v) for v in block["stiffness"])
     setup = GraspSetup(DEMO_BOTTLE, float(spec.empty_mass_kg), k, sensor_seed=seed)
-    full = float(spec.empty_mass_kg + spec.liquid_mass_kg)
-    out = {"planned_stiffness_npm": list(k), "rate_kgps": rate_kgps, "capacity_kg": round(full - spec.empty_mass_kg, 4)}
+    full = float(spec.empty_mass_kg + min(spec.liquid_mass_kg, up_to_kg))
+    out = {"planned_stiffness_npm": list(k), "rate_kgps": rate_kgps, "up_to_kg": round(full - spec.empty_mass_kg, 4)}
     out["adaptive"] = _hold_while_filling(setup, _load(str(DEFAULT_MODEL)), rate_kgps, full, seed=seed)
     out["fixed"] = _hold_while_filling(setup, None, rate_kgps, full, seed=seed)
     return out
@@ -200,7 +200,7 @@ def sheet_part(seed: int) -> dict:
 
 
 # -- the run --------------------------------------------------------------------------------------------
-def run_demo(out: str | Path, seed: int = 3, parts=PARTS, liquid_rate_kgps: float = 0.1,
+def run_demo(out: str | Path, seed: int = 3, parts=PARTS, liquid_rate_kgps: float = 0.02,
              log: Callable[[str], None] | None = None) -> dict:
     """Run the demo (module doc) and write its files into ``out``; returns ``result.json``'s content."""
     unknown = [p for p in parts if p not in PARTS]

@@ -13,8 +13,8 @@ def register(top, groups) -> None:
     parser.add_argument("--seed", type=int, default=3, help="scene seed (default 3)")
     parser.add_argument("--parts", default="pour,impedance,sheet",
                         help="comma-separated parts to execute (default pour,impedance,sheet)")
-    parser.add_argument("--liquid-rate", type=float, default=0.1,
-                        help="liquid poured into the impedance-held bottle, kg/s (default 0.1)")
+    parser.add_argument("--liquid-rate", type=float, default=0.02,
+                        help="liquid poured into the impedance-held bottle, kg/s (default 0.02, up to 0.2 kg)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     parser.set_defaults(func=_demo)
 

@@ -37,7 +37,7 @@ def test_demo_runs_the_whole_chain(tmp_path):
     assert ach["pour"]["stage"] in ("none", "grasp", "lift", "tilt45", "tilt100", "place")
     assert ach["pour"]["sim_time_s"] > 0
     for run in ("adaptive", "fixed"):
-        assert ach["impedance"][run]["ended"] in ("full", "lost", "steady-slip")
+        assert ach["impedance"][run]["ended"] in ("filled", "lost", "steady-slip")
         assert "trace" not in ach["impedance"][run]  # traces go to the plot, not the JSON
     assert isinstance(ach["sheet"]["stand_up"]["success"], bool)
     assert set(saved["timings_s"]) >= {"scene_s", "perceive_and_plan_s", "pour_s", "impedance_s", "sheet_s", "total_s"}
