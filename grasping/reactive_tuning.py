@@ -238,7 +238,10 @@ def load_gains(path: str | Path) -> np.ndarray:
     return g
 
 
-def trained_path(object_name: str, root: str | Path = "trained") -> Path:
+TRAINED = Path(__file__).resolve().parents[1] / "trained"
+
+
+def trained_path(object_name: str, root: str | Path = TRAINED) -> Path:
     return Path(root) / f"reactive-{object_name}.npz"
 
 

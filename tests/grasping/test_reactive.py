@@ -105,18 +105,19 @@ def test_config_is_validated():
 
 @pytest.mark.slow
 def test_known_good_gain_holds_the_bottle_and_zero_gain_drops_it():
+    """The shake test with the grasp plan's force: the tuned gains squeeze as the shake loads the
+    grasp and hold; zero gains keep the plan force, which holds at rest only, and drop it."""
+    from grasping.reactive_tuning import EVAL_SEED_BASE, load_gains, trained_path
     from sim.objects.contents import get
     from sim.tasks.pick_place import run_trial
-    from sim.tasks.routes import Keyframe, Route
+    from sim.tasks.routes import get as get_route
 
-    route = Route("short", [Keyframe(0.0, phase="start"), Keyframe(2.0, phase="grasp"),
-                            Keyframe(3.5, (0.0, 0.0, 0.1), phase="lift"), Keyframe(5.0, (0.0, 0.0, 0.1)),
-                            Keyframe(6.0, (0.0, 0.0, 0.004), phase="place"), Keyframe(6.5, (0.0, 0.0, 0.004))])
-    good = ReactiveController([-0.2, -0.0003, -2.0])
-    held = run_trial(get("water-bottle"), route, good, seed=2)
+    route = get_route("shake")
+    good = ReactiveController(load_gains(trained_path("water-bottle")))
+    held = run_trial(get("water-bottle"), route, good, seed=EVAL_SEED_BASE)
     assert held.outcome == "success"
-    assert held.trace["normal_true"][-1].min() > 5.0  # the controller closed in on the lift
+    assert held.trace["normal_true"][-1].min() > 5.0  # the controller closed in during the shake
     zero = ReactiveController([0.0, 0.0, 0.0])
-    dropped = run_trial(get("water-bottle"), route, zero, seed=2)
+    dropped = run_trial(get("water-bottle"), route, zero, seed=EVAL_SEED_BASE)
     assert dropped.outcome == "dropped"
     assert zero.cost() > good.cost() + 500  # the drop penalty

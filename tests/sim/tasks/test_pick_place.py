@@ -17,7 +17,7 @@ class Width:
     def __init__(self, inside_m, force_n=40.0):
         self.inside_m, self.force_n = inside_m, force_n
 
-    def reset(self, width_m):
+    def reset(self, width_m, plan_force_n):
         pass
 
     def step(self, t, wrenches, width_m):
