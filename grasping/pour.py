@@ -132,6 +132,7 @@ RADIUS_QUANTUM_M = 0.0005
 
 _MODELS: dict[str, object] = {}
 _CHOICES: dict[tuple[str, float], tuple] = {}
+_TABLES: dict[str, dict | None] = {}
 
 
 def _load_model(model_path: str):
@@ -140,6 +141,15 @@ def _load_model(model_path: str):
 
         _MODELS[model_path] = GlobalModel.load(model_path)  # threads over the grid chunks
     return _MODELS[model_path]
+
+
+def _choice_table(model_path: str) -> dict | None:
+    """The model's precomputed choices (:mod:`grasping.global_choices`), loaded once."""
+    if model_path not in _TABLES:
+        from grasping.global_choices import load
+
+        _TABLES[model_path] = load(model_path, ROBUST_KAPPA, RADIUS_QUANTUM_M)
+    return _TABLES[model_path]
 
 
 def grasp_block(perceived_bottle: dict, model=None) -> dict:
@@ -164,7 +174,9 @@ def grasp_block(perceived_bottle: dict, model=None) -> dict:
     path = str(DEFAULT_MODEL if model is None else model)
     radius = round(round(values["grasp_radius_m"] / RADIUS_QUANTUM_M) * RADIUS_QUANTUM_M, 6)
     if (path, radius) not in _CHOICES:
-        _CHOICES[(path, radius)] = _load_model(path).best_for(radius, kappa=ROBUST_KAPPA)
+        table = _choice_table(path)
+        _CHOICES[(path, radius)] = (table[radius] if table and radius in table
+                                    else _load_model(path).best_for(radius, kappa=ROBUST_KAPPA))
     theta, pred, std = _CHOICES[(path, radius)]
     name = "global-bo" if model is None else Path(path).stem
     return {"model": name, "thumb_rad": float(theta[0]), "index_rad": float(theta[1]), "mrl_rad": float(theta[2]),

@@ -43,8 +43,15 @@ def register(top, groups) -> None:
                     help="bottles whose default run logs (runs/pour/bo-BOTTLE-sSEED.jsonl) to pool")
     gl.add_argument("--logs", nargs="+", default=None, help="run logs to pool (instead of --from)")
     gl.add_argument("--out", default=DEFAULT_MODEL, help=f"model file (default {DEFAULT_MODEL})")
+    gl.add_argument("--no-choices", action="store_true",
+                    help="do not precompute the per-radius choices (infer then computes each, about 6 s)")
     _common(gl)
     gl.set_defaults(func=_train_global)
+
+    ch = groups["train"].add_parser("choices", help="precompute a global model's choice per perceived radius step")
+    ch.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default {DEFAULT_MODEL})")
+    ch.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    ch.set_defaults(func=_train_choices)
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
     ft.add_argument("--bottle", required=True)
@@ -108,7 +115,25 @@ def _train_global(args) -> int:
         raise InputError("train global: expected either --from BOTTLE ... or --logs LOG ...")
     logs = args.logs or [_bo_log(b, args.seed) for b in args.bottles]
     rep = train_global(logs, args.out)
+    if not args.no_choices:
+        rep["choices"] = _choices(rep["model"])
     return _emit(args, rep, f"global model on {rep['samples']} samples of {', '.join(rep['bottles'])}: {rep['model']}")
+
+
+def _choices(model: str) -> dict:
+    from grasping.global_choices import build
+    from grasping.pour import RADIUS_QUANTUM_M, ROBUST_KAPPA
+
+    return build(model, ROBUST_KAPPA, RADIUS_QUANTUM_M)
+
+
+def _train_choices(args) -> int:
+    from learning.global_model import GlobalModel
+
+    GlobalModel.load(args.model)  # a missing or corrupt model: one line, exit 2
+    rep = _choices(args.model)
+    return _emit(args, rep, f"{rep['radii']} choices for radii {rep['radius_range_m'][0]:.4f}-"
+                            f"{rep['radius_range_m'][1]:.4f} m in {rep['seconds']} s: {rep['table']}")
 
 
 def _finetune(args) -> int:
