@@ -8,9 +8,12 @@
   threshold, the held-out ones only test (the seed tests on all its negatives and picks the
   threshold on that ROC; here the test negatives are never seen in training).
 - :func:`frames`: the samples of a set of trials as raw ``(K (n, 3), L (n, 3), S (n, 57))``:
-  ``stable`` frames are the physically stable samples (label 1), ``unstable`` frames the
-  unstable ones (label 0) while at least two fingertips still touch the object; transient
-  samples (label 2, see :func:`grasping.tactile_trial.physical_labels`) are in neither.
+  ``positive`` frames are the physically stable samples (label 1) of the positive trials (the
+  seed's positive data: what the estimator is fitted on and what TPR is measured on),
+  ``stable`` frames the stable samples of any trial (including the moments before a negative
+  trial fails), ``unstable`` frames the unstable samples (label 0) of any trial while at least
+  two fingertips still touch the object (the negatives); transient samples (label 2, see
+  :func:`grasping.tactile_trial.physical_labels`) are in none.
 """
 
 from __future__ import annotations
@@ -85,14 +88,16 @@ def split_trials(trials: list[Trial], seed: int = 0, unseen: str = UNSEEN_OBJECT
 
 
 def frames(trials: list[Trial], which: str, stride: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Raw ``(K, L, S)`` of the ``"stable"`` or ``"unstable"`` samples of ``trials`` (every
-    ``stride``-th of each trial)."""
-    if which not in ("stable", "unstable"):
-        raise InputError(f"frames: which must be 'stable' or 'unstable', got {which!r}")
+    """Raw ``(K, L, S)`` of the ``"positive"``, ``"stable"`` or ``"unstable"`` samples of
+    ``trials`` (every ``stride``-th of each trial; see the module doc)."""
+    if which not in ("positive", "stable", "unstable"):
+        raise InputError(f"frames: which must be 'positive', 'stable' or 'unstable', got {which!r}")
     Ks, Ls, Ss = [], [], []
     for t in trials:
         a = t.arrays
-        if which == "stable":
+        if which == "positive" and not t.meta.get("positive", False):
+            continue
+        if which in ("positive", "stable"):
             keep = a["label"] == 1
         else:
             keep = (a["label"] == 0) & (a["n_contacts"] >= 2)

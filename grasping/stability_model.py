@@ -3,9 +3,11 @@
 :func:`train_stability` fits :class:`learning.stability_pipeline.StabilityPipeline` (tactile
 PCA 57 → 8, [−1, 1] normalisation, one-class GMM with the component count chosen by BIC and the
 eq.-(3)-bounded threshold chosen on the ROC of the training negatives) on the stable samples
-of the training trials (:func:`grasping.stability_data.split_trials`).
-:func:`evaluate_stability` reports TPR (stable samples predicted stable) and FPR (unstable
-samples predicted stable) on the held-out weights of the first three objects and on the unseen
+of the positive training trials (:func:`grasping.stability_data.split_trials`; the seed's
+positive data).
+:func:`evaluate_stability` reports TPR (stable samples of positive trials predicted stable; also
+over every stable sample, negative trials' included) and FPR (unstable samples predicted
+stable) on the held-out weights of the first three objects and on the unseen
 cup, the ROC curves, and the adaptation-mode breakdown of the negatives (Sec. IV-C); with
 ``svm=True`` the one-class SVM baseline is trained on the same data and scored the same way.
 """
@@ -86,7 +88,7 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig())
     n_thr = int(round(config.threshold_trials * len(train)))
     held = [train[i] for i in sorted(order[:n_thr])]
     fit = [train[i] for i in sorted(order[n_thr:])]
-    pos = frames(fit, "stable", config.stride)
+    pos = frames(fit, "positive", config.stride)
     neg = frames(fit, "unstable")
     est = StabilityEstimator(n_components="bic", max_components=config.max_components,
                              covariance_type=config.covariance_type, reg_covar=config.reg_covar,
@@ -96,7 +98,7 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig())
     pipe = StabilityPipeline(GraspFeatures(config.n_tactile_components), est)
     pipe.fit(*pos, unstable=neg if neg[0].shape[0] else None)
     e = pipe.estimator_
-    held_pos, held_neg = frames(held, "stable", config.stride), frames(held, "unstable")
+    held_pos, held_neg = frames(held, "positive", config.stride), frames(held, "unstable")
     if held_pos[0].shape[0] and held_neg[0].shape[0]:
         s_pos, s_neg = pipe.score_samples(*held_pos), pipe.score_samples(*held_neg)
         t = threshold_for_fpr(s_neg, config.target_fpr)
@@ -149,12 +151,15 @@ def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: 
     if svm:
         t0 = time.perf_counter()
         baseline = OneClassSVMBaseline(random_state=random_state)
-        baseline.fit(X(frames(parts["train"], "stable", stride)), X(frames(parts["train"], "unstable")))
+        baseline.fit(X(frames(parts["train"], "positive", stride)), X(frames(parts["train"], "unstable")))
         svm_info = {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
     out = {"heldout_weights": parts["heldout_weights"], "sets": {}, "estimator": pipe.estimator_.scores()}
     for name, trials in sets.items():
-        pos, neg = X(frames(trials, "stable")), X(frames(trials, "unstable"))
+        pos, neg = X(frames(trials, "positive")), X(frames(trials, "unstable"))
         entry = {"trials": len(trials), "gmm": _rates(pipe.estimator_.predict, pos, neg)}
+        every_stable = X(frames(trials, "stable"))
+        if every_stable.shape[0]:
+            entry["gmm"]["tpr_every_stable_sample"] = float(np.mean(pipe.estimator_.predict(every_stable) == 1))
         if pos.shape[0] and neg.shape[0]:
             entry["gmm_roc"] = _roc(pipe.estimator_.score_samples(pos), pipe.estimator_.score_samples(neg))
         if baseline is not None:

@@ -38,8 +38,9 @@ class WeightTestConfig:
     height_jitter_m: float = 0.010
     spread_m: tuple[float, float] = (0.018, 0.026)
     squeeze_m: tuple[float, float] = (0.005, 0.011)
-    stiffness_search_npm: tuple[float, float] = (2.0, 600.0)
-    search_iterations: int = 7
+    stiffness_search_npm: tuple[float, float] = (2.0, 300.0)
+    search_iterations: int = 6
+    search_hold_s: float = 1.0
     sample_hz: float = 100.0
     seed: int = 0
 
@@ -70,7 +71,7 @@ def weight_test(world, object_name: str, run: int, pipeline=None, config: Weight
     setup, _ = run_setup(object_name, run, config)
     if k_min is None:
         k_min = minimal_stable_stiffness(world, setup, *config.stiffness_search_npm,
-                                         iterations=config.search_iterations)
+                                         iterations=config.search_iterations, hold_s=config.search_hold_s)
     k0 = config.margin * k_min
     setup = GraspSetup(setup.object_name, setup.mass_kg, (k0, k0, k0), setup.squeeze_m, setup.preshape,
                        sensor_seed=setup.sensor_seed)

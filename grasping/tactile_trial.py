@@ -11,7 +11,9 @@
   (``n_i(0) = 0``), per finger.
 - :func:`record_trial`: runs a built grasp for ``duration_s`` and samples at ``sample_hz``:
   stiffness K (3), rest lengths L (3), tactile S (57), the monitor's slip speed, displacement,
-  contact count, the physics label, normal and friction forces; it stops early when the grasp
+  contact count, the physics label, and per fingertip what the sensor was given (normal force,
+  friction force, contact normal, slip velocity; hand frame), so that the tactile readings can be
+  recomputed with another sensor model; it stops early when the grasp
   is lost. :func:`physical_labels` gives the labels once the trial is over. A
   ``controller(grasp, sample) -> None`` called after every sample may change the hand's
   parameters (grasp adaptation); ``mass_rate_kgps`` adds weight gradually (pepper poured in).
@@ -36,7 +38,7 @@ LABEL_SLIP_DISPLACEMENT_M = 0.003
 LABEL_LOSS_HORIZON_S = 0.5
 STABLE, UNSTABLE, TRANSIENT = 1, 0, 2
 SAMPLE_FIELDS = ("t", "K", "L", "S", "slip_speed", "displacement", "n_contacts", "label", "normal_force",
-                 "friction_force", "mass", "fingertips")
+                 "friction_force", "contact_normal", "slip_velocity", "mass", "fingertips")
 
 
 @dataclass(frozen=True)
@@ -141,6 +143,8 @@ def record_trial(world, grasp: Grasp, duration_s: float, sample_hz: float = 100.
                   "n_contacts": state["n_contacts"], "label": STABLE,
                   "normal_force": np.array([c.normal_force_n for c in contacts]),
                   "friction_force": np.stack([c.tangential_force for c in contacts]),
+                  "contact_normal": np.stack([c.normal for c in contacts]),
+                  "slip_velocity": np.stack([c.slip_velocity for c in contacts]),
                   "mass": grasp.mass_kg, "fingertips": hand.state()[0]}
         if state["lost"]:
             lost_at = t
@@ -181,4 +185,4 @@ def physical_labels(t, slip_speed, displacement, n_contacts, lost_at_s: float | 
 
 def _shape(key: str) -> tuple:
     return {"K": (3,), "L": (3,), "S": (57,), "normal_force": (3,), "friction_force": (3, 3),
-            "fingertips": (3, 3)}.get(key, ())
+            "contact_normal": (3, 3), "slip_velocity": (3, 3), "fingertips": (3, 3)}.get(key, ())

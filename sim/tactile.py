@@ -23,8 +23,15 @@ fingertip exerts on the object; the skin is dragged by ``−F_t``) and slip velo
 - pressure ``P_e = F_n g_e``; shear ``H_e = ((−F_t) · t_e) (θ_e / σ) g_e`` with ``t_e`` the unit
   tangent at ``a'`` pointing towards ``s_e`` (the derivative-of-Gaussian pattern of a dragged
   patch: up on the side the skin is dragged to, down on the other);
-- vibration ``V_e = c_v |v| ξ_e`` with ``ξ_e ~ N(0, 1)`` drawn every reading (slip chatter);
-- reading ``E_e = S tanh((G (P_e + h H_e) + V_e) / S) + ε_e``, ``ε_e ~ N(0, σ_noise²)``:
+- slip chatter, drawn every reading: the stick-slip of a sliding contact makes the contact
+  forces jump (the friction between its static and kinetic values, the normal force with the
+  object's chatter), so the whole pressure and shear patterns fluctuate together,
+  ``P_e (1 + λ ξ_P)`` and ``H_e (1 + λ ξ_H)`` with ``λ = c_s tanh((|v| / v_s)²)`` (nothing
+  under smooth creep well below ``v_s``, a fraction ``c_s`` once the contact slides) and
+  ``ξ_P, ξ_H ~ N(0, 1)`` per fingertip; and a vibration ``V_e = c_v |v| ξ_e``, ``ξ_e ~ N(0, 1)``
+  per electrode;
+- reading ``E_e = S tanh((G (P_e (1 + λ ξ_P) + h H_e (1 + λ ξ_H)) + V_e) / S) + ε_e``,
+  ``ε_e ~ N(0, σ_noise²)``:
   gain ``G`` (counts/N), shear gain ``h``, soft saturation ``S``, sensor noise ``σ_noise``.
 
 Readings are electrode impedance changes from the untouched state, in ADC counts (the
@@ -66,13 +73,17 @@ class BioTacConfig:
     slip_shift: float = 0.15                # κ
     slip_speed_scale_mps: float = 0.005     # v_0
     vibration_counts_per_mps: float = 3000.0  # c_v
+    stick_slip: float = 0.6                 # c_s, relative force fluctuation of a sliding contact
+    stick_slip_speed_mps: float = 0.003     # v_s
     saturation_counts: float = 3500.0       # S
     noise_counts: float = 3.0               # σ_noise
 
     def __post_init__(self) -> None:
-        for name in ("gain_counts_per_n", "sigma0_rad", "slip_speed_scale_mps", "saturation_counts"):
+        for name in ("gain_counts_per_n", "sigma0_rad", "slip_speed_scale_mps", "saturation_counts",
+                     "stick_slip_speed_mps"):
             require(getattr(self, name) > 0, name, "a positive number", getattr(self, name))
-        for name in ("sigma_growth_rad", "shear_gain", "slip_shift", "vibration_counts_per_mps", "noise_counts"):
+        for name in ("sigma_growth_rad", "shear_gain", "slip_shift", "vibration_counts_per_mps", "stick_slip",
+                     "noise_counts"):
             require(getattr(self, name) >= 0, name, "a non-negative number", getattr(self, name))
 
 
@@ -88,12 +99,12 @@ def electrode_sites(pad_normal, up=(0.0, 0.0, 1.0)) -> np.ndarray:
     return np.cos(polar) * n + np.sin(polar) * (np.cos(azim) * side + np.sin(azim) * up)
 
 
-def electrode_response(sites: np.ndarray, normal_force: float, direction, tangential_force, slip_velocity,
-                       config: BioTacConfig = BioTacConfig()) -> np.ndarray:
-    """Noise-free ``G (P_e + h H_e)`` (19,) in counts, before vibration, saturation and noise."""
+def electrode_patterns(sites: np.ndarray, normal_force: float, direction, tangential_force, slip_velocity,
+                       config: BioTacConfig = BioTacConfig()) -> tuple[np.ndarray, np.ndarray]:
+    """Noise-free pressure and shear patterns ``(G P_e, G h H_e)``, two (19,) arrays in counts."""
     fn = float(normal_force)
     if fn <= 0.0:
-        return np.zeros(len(sites))
+        return np.zeros(len(sites)), np.zeros(len(sites))
     a = np.asarray(direction, dtype=float)
     a = a / np.linalg.norm(a)
     v = np.asarray(slip_velocity, dtype=float)
@@ -110,7 +121,20 @@ def electrode_response(sites: np.ndarray, normal_force: float, direction, tangen
     tangent = np.where(tn[:, None] > 1e-9, tangent / np.maximum(tn, 1e-9)[:, None], 0.0)
     drag = -np.asarray(tangential_force, dtype=float)
     shear = (tangent @ drag) * (theta / sigma) * g
-    return config.gain_counts_per_n * (fn * g + config.shear_gain * shear)
+    return config.gain_counts_per_n * fn * g, config.gain_counts_per_n * config.shear_gain * shear
+
+
+def electrode_response(sites: np.ndarray, normal_force: float, direction, tangential_force, slip_velocity,
+                       config: BioTacConfig = BioTacConfig()) -> np.ndarray:
+    """Noise-free ``G (P_e + h H_e)`` (19,) in counts, before vibration, saturation and noise."""
+    pressure, shear = electrode_patterns(sites, normal_force, direction, tangential_force, slip_velocity, config)
+    return pressure + shear
+
+
+def stick_slip_level(slip_velocity, config: BioTacConfig = BioTacConfig()) -> float:
+    """``c_s tanh((|v| / v_s)^2)``: the relative fluctuation of a sliding contact's patterns."""
+    speed = float(np.linalg.norm(slip_velocity))
+    return config.stick_slip * math.tanh((speed / config.stick_slip_speed_mps) ** 2)
 
 
 class BioTacArray:
@@ -137,11 +161,15 @@ class BioTacArray:
         out = np.zeros(self.size)
         for f, (sites, c) in enumerate(zip(self.sites, contacts)):
             vib = self.rng.standard_normal(N_ELECTRODES)
+            jolt = self.rng.standard_normal(2)
             noise = self.rng.standard_normal(N_ELECTRODES) * cfg.noise_counts
             fn = float(c.normal_force_n)
             if fn > 1e-6:
-                raw = electrode_response(sites, fn, -np.asarray(c.normal), c.tangential_force, c.slip_velocity, cfg)
-                raw = raw + cfg.vibration_counts_per_mps * float(np.linalg.norm(c.slip_velocity)) * vib
+                pressure, shear = electrode_patterns(sites, fn, -np.asarray(c.normal), c.tangential_force,
+                                                     c.slip_velocity, cfg)
+                level = stick_slip_level(c.slip_velocity, cfg)
+                raw = (pressure * (1.0 + level * jolt[0]) + shear * (1.0 + level * jolt[1])
+                       + cfg.vibration_counts_per_mps * float(np.linalg.norm(c.slip_velocity)) * vib)
                 values = cfg.saturation_counts * np.tanh(raw / cfg.saturation_counts)
             else:
                 values = np.zeros(N_ELECTRODES)

@@ -15,7 +15,8 @@ A trial (see :mod:`grasping.tactile_trial`):
 3. positive trials ramp it to ``ramp_to`` × with ``stiffness_noise`` for ``duration_s`` at
    ``sample_hz``; negative trials, in turn, start from too low a stiffness
    (``low_stiffness`` × K_min), carry too much weight (``overweight`` × the mass, with the
-   stiffness of the nominal mass), or are loaded gradually (``loading_rate_kgps``, pepper
+   stiffness of the nominal mass), or are loaded gradually (``loading_rate_per_s`` of the
+   nominal mass per second, pepper
    poured in, the stiffness held at its initial value) until they slip; all end when the grasp
    is lost.
 
@@ -69,10 +70,10 @@ class TactileJob:
     squeeze_m: tuple[float, float] = (0.005, 0.011)
     low_stiffness: tuple[float, float] = (0.4, 0.85)
     overweight: tuple[float, float] = (1.5, 2.5)
-    loading_rate_kgps: float = 0.005
-    stiffness_search_npm: tuple[float, float] = (2.0, 600.0)
-    search_iterations: int = 7
-    search_hold_s: float = 1.5
+    loading_rate_per_s: float = 0.1
+    stiffness_search_npm: tuple[float, float] = (2.0, 300.0)
+    search_iterations: int = 6
+    search_hold_s: float = 1.0
     split: str = "trials"
 
     def __post_init__(self) -> None:
@@ -101,7 +102,8 @@ class TactileJob:
                                      ("stiffness_search_npm", self.stiffness_search_npm, 1e5)):
             require(0 < lo <= hi <= top, field, f"a range [lo, hi] with 0 < lo <= hi <= {top}", (lo, hi))
         require(self.overweight[0] > 1, "overweight", "a range of ratios above 1", self.overweight)
-        require(0 < self.loading_rate_kgps <= 1, "loading_rate_kgps", "a rate in (0, 1] kg/s", self.loading_rate_kgps)
+        require(0 < self.loading_rate_per_s <= 1, "loading_rate_per_s", "a share of the nominal mass per second in (0, 1]",
+                self.loading_rate_per_s)
         require(1 <= self.search_iterations <= 20, "search_iterations", "an integer in [1, 20]",
                 self.search_iterations)
         require(0 < self.search_hold_s <= 10, "search_hold_s", "a duration in (0, 10] s", self.search_hold_s)
@@ -181,7 +183,7 @@ def make_item(spec: TactileJob, index: int, world: World) -> dict[str, bytes]:
     world.reset(seed=index)
     grasp = build_grasp(world, setup)
     record = record_trial(world, grasp, spec.duration_s, spec.sample_hz, schedule=schedule,
-                          mass_rate_kgps=spec.loading_rate_kgps if loading else 0.0)
+                          mass_rate_kgps=spec.loading_rate_per_s * plan["nominal_mass_kg"] if loading else 0.0)
     labels = record.arrays["label"]
     meta = {**plan, "mass_kg": mass, "k_min_npm": k_min, "initial_stiffness_npm": k0,
             "squeeze_m": list(squeeze), "preshape": {"spread_m": preshape.spread_m, "heights_m": list(heights)},

@@ -47,6 +47,7 @@ class GraspSetup:
     preshape: Preshape = Preshape()
     palm_height_m: float = 0.25
     close_s: float = 0.3
+    release_s: float = 0.3
     sensor_seed: int = 0
 
     def __post_init__(self) -> None:
@@ -57,6 +58,7 @@ class GraspSetup:
                 self.squeeze_m)
         require(0.1 <= self.palm_height_m <= 1.0, "palm_height_m", "a height in [0.1, 1] m", self.palm_height_m)
         require(0 < self.close_s <= 2.0, "close_s", "a duration in (0, 2] s", self.close_s)
+        require(0 <= self.release_s <= 5.0, "release_s", "a duration in [0, 5] s", self.release_s)
 
 
 def grasp_geometry(spec, preshape: Preshape, fingertip_radius_m: float):
@@ -137,9 +139,22 @@ def build_grasp(world, setup: GraspSetup, hand_config: ImpedanceHandConfig = Imp
     hand.hold()
     world.run(setup.close_s)
     hand.hold()
-    b.removeConstraint(holder)
+    release(world, holder, setup.mass_kg, setup.release_s)
     sensor = BioTacArray(hand.pad_normals, config=sensor_config, seed=setup.sensor_seed)
     return Grasp(setup, hand, body, spec, sensor, touching, squeeze)
+
+
+def release(world, holder: int, mass_kg: float, release_s: float) -> None:
+    """Let go of the object gently: the helper's hold (a force-limited fixed constraint) weakens
+    linearly from twice the object's weight to nothing over ``release_s``, then goes, so the
+    load passes to the fingertips without a drop (a hand letting go of a held cup)."""
+    b = world.bullet
+    n = int(round(release_s / world.dt))
+    top = 2.0 * float(mass_kg) * world.config.gravity_mps2
+    for k in range(n):
+        b.changeConstraint(holder, maxForce=top * (1.0 - (k + 1) / n))
+        world.step()
+    b.removeConstraint(holder)
 
 
 @dataclass

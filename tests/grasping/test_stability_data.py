@@ -5,12 +5,12 @@ from graspchain.errors import InputError
 from grasping.stability_data import Trial, frames, load_trials, split_trials
 
 
-def _trial(obj, w, labels, contacts=None):
+def _trial(obj, w, labels, contacts=None, positive=True):
     n = len(labels)
     arrays = {"K": np.full((n, 3), float(w)), "L": np.zeros((n, 3)), "S": np.zeros((n, 57)),
               "label": np.asarray(labels, dtype=np.int8),
               "n_contacts": np.asarray(contacts if contacts is not None else [3] * n, dtype=np.int8)}
-    return Trial({"object": obj, "weight_index": w}, arrays)
+    return Trial({"object": obj, "weight_index": w, "positive": positive}, arrays)
 
 
 def test_split_holds_out_one_weight_of_each_training_object_and_the_whole_cup():
@@ -30,6 +30,10 @@ def test_frames_pick_labels_and_skip_transients_and_lost_contact():
     K, _, _ = frames([t], "unstable")
     assert K.shape == (1, 3)  # the label-0 sample with one contact left is no grasp any more
     assert frames([t], "stable", stride=2)[0].shape[0] == 2
+    negative = _trial("box", 1, [1, 1, 0], positive=False)
+    assert frames([t, negative], "positive")[0].shape[0] == 3  # only the positive trial's stable samples
+    assert frames([t, negative], "stable")[0].shape[0] == 5
+    assert frames([t, negative], "unstable")[0].shape[0] == 2
     with pytest.raises(InputError):
         frames([t], "both")
 

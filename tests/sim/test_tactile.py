@@ -1,8 +1,10 @@
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
-from sim.tactile import ELECTRODES, N_ELECTRODES, BioTacArray, BioTacConfig, electrode_response, electrode_sites
+from sim.tactile import (ELECTRODES, N_ELECTRODES, BioTacArray, BioTacConfig, electrode_patterns, electrode_response,
+                         electrode_sites, stick_slip_level)
 
 PAD = np.array([1.0, 0.0, 0.0])  # pad normal along +x, up along +z
 
@@ -63,3 +65,25 @@ def test_array_reading_is_57_values_seeded_noisy_and_slip_adds_chatter():
     steady = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4))] * 3)[:19] for _ in range(30)])
     slip = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4), slip=(0, 0, -0.03))] * 3)[:19] for _ in range(30)])
     assert slip.std(axis=0).mean() > 5 * steady.std(axis=0).mean()
+
+
+def test_stick_slip_needs_sliding_and_makes_the_whole_pattern_fluctuate():
+    cfg = BioTacConfig()
+    assert stick_slip_level(np.zeros(3), cfg) == 0.0
+    assert stick_slip_level(np.array([0, 0, -0.0005]), cfg) < 0.03 * cfg.stick_slip  # creep well below v_s: quiet
+    assert stick_slip_level(np.array([0, 0, -0.003]), cfg) == pytest.approx(cfg.stick_slip * np.tanh(1.0))
+    assert stick_slip_level(np.array([0, 0, -0.02]), cfg) == pytest.approx(cfg.stick_slip, rel=1e-6)
+    slip = np.array([0, 0, -0.02])
+    pressure, shear = electrode_patterns(electrode_sites(PAD), 1.0, PAD, np.array([0, 0, 0.4]), slip, cfg)
+    np.testing.assert_allclose(pressure + shear, electrode_response(electrode_sites(PAD), 1.0, PAD,
+                                                                    np.array([0, 0, 0.4]), slip, cfg))
+    # a sliding contact: the pressure and shear patterns swing by c_s of their values, reading to reading,
+    # on top of the per-electrode vibration c_v |v|
+    a = BioTacArray(np.array([PAD, PAD, PAD]), config=cfg, seed=5)
+    sliding = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4), slip=slip)] * 3)[:19] for _ in range(400)])
+    lam = stick_slip_level(slip, cfg)
+    expected = np.sqrt((lam * pressure) ** 2 + (lam * shear) ** 2 + (cfg.vibration_counts_per_mps * 0.02) ** 2)
+    np.testing.assert_allclose(sliding.std(axis=0)[[0, 1, 5, 15]], expected[[0, 1, 5, 15]], rtol=0.15)
+    np.testing.assert_allclose(sliding.mean(axis=0)[0], pressure[0] + shear[0], rtol=0.1)
+    held = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4))] * 3)[0] for _ in range(200)])
+    assert held.std() < 1.5 * cfg.noise_counts

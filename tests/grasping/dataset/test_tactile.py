@@ -19,7 +19,7 @@ def test_kind_is_registered_and_the_full_spec_follows_the_seed():
     full = load_job(ROOT / "datasets" / "tactile.toml")
     assert full.objects == ("cola-can", "food-box", "box", "cup")
     assert (full.trials_per_weight, full.duration_s, full.sample_hz, full.ramp_to, full.stiffness_noise) == \
-        (5, 25.0, 100.0, 1.25, 0.10)
+        (5, 8.0, 100.0, 1.25, 0.10)
     assert full.items == 4 * 5 * (5 + full.negatives_per_weight)
     plans = [trial_plan(full, i) for i in range(full.items)]
     assert sum(p["positive"] for p in plans) == 100
@@ -57,5 +57,9 @@ def test_tiny_job_is_deterministic_and_labelled_by_physics(tmp_path):
         assert z["S"].shape == (50, 57) and z["K"].shape == (50, 3) and z["L"].shape == (50, 3)
         assert z["label"].mean() > 0.5 and not meta["lost"]
         assert z["K"][-1].mean() > z["K"][0].mean()  # the ramp
+        # what the sensor was given is stored too: unit contact normals where a fingertip touches
+        touching = z["normal_force"] > 0
+        assert z["contact_normal"].shape == z["slip_velocity"].shape == (50, 3, 3) and touching.mean() > 0.9
+        np.testing.assert_allclose(np.linalg.norm(z["contact_normal"][touching], axis=1), 1.0, atol=1e-9)
     meta_n = json.loads((neg / "trial.json").read_text())
     assert meta_n["negative_kind"] == "low-stiffness" and meta_n["lost"] and meta_n["stable_samples"] == 0
