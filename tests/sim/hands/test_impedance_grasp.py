@@ -57,3 +57,18 @@ def test_box_is_turned_so_its_thin_side_faces_the_fingers():
     np.testing.assert_allclose(np.abs(touching[:, 0]), 0.02 + 0.015)
     with pytest.raises(InputError):
         grasp_geometry(get("bottle-a"), Preshape(), 0.015)
+
+
+def test_gentle_release_passes_the_load_to_the_fingertips_with_less_of_a_drop(world):
+    drop = {}
+    for release_s in (0.0, 0.3):
+        world.reset(0)
+        n_before = world.bullet.getNumConstraints()
+        setup = GraspSetup("box", 0.099, (80.0, 80.0, 80.0), release_s=release_s)
+        grasp = build_grasp(world, setup)
+        # the helper's hold is gone either way: only the hand's own constraint is added
+        assert world.bullet.getNumConstraints() == n_before + 1
+        world.run(0.3)
+        # the object was held with its centre of mass at the palm height
+        drop[release_s] = setup.palm_height_m - world.bullet.getBasePositionAndOrientation(grasp.body)[0][2]
+    assert 0 < drop[0.3] < 0.6 * drop[0.0]  # measured: 4.6 mm against 11.2 mm
