@@ -8,7 +8,8 @@ positive data).
 :func:`evaluate_stability` reports TPR (stable samples of positive trials predicted stable; also
 over every stable sample, negative trials' included) and FPR (unstable samples predicted
 stable) on the held-out weights of the first three objects and on the unseen
-cup, the ROC curves, and the adaptation-mode breakdown of the negatives (Sec. IV-C); with
+cup (pooled and per object), the ROC curves, and the adaptation-mode breakdown of the negatives
+(Sec. IV-C); with
 ``svm=True`` the one-class SVM baseline is trained on the same data and scored the same way.
 """
 
@@ -168,6 +169,14 @@ def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: 
                 entry["svm_roc"] = _roc(baseline.score_samples(pos), baseline.score_samples(neg))
         if neg.shape[0]:
             entry["negatives_breakdown"] = adaptation_breakdown(pipe.estimator_, neg, layout=feats.layout)
+        if name != "test":
+            entry["per_object"] = {}
+            for obj in sorted({t.object for t in trials}):
+                mine = [t for t in trials if t.object == obj]
+                p_obj, n_obj = X(frames(mine, "positive")), X(frames(mine, "unstable"))
+                entry["per_object"][obj] = {"gmm": _rates(pipe.estimator_.predict, p_obj, n_obj)}
+                if baseline is not None:
+                    entry["per_object"][obj]["svm"] = _rates(baseline.predict, p_obj, n_obj)
         out["sets"][name] = entry
     all_neg = X(frames(parts["train"] + parts["heldout"] + parts["unseen"], "unstable"))
     if all_neg.shape[0]:

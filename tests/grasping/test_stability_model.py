@@ -24,6 +24,9 @@ def test_train_and_evaluate_on_the_tiny_dataset(data):
     assert pipe.features_.pca_.components_.shape == (8, 57)
     figures = evaluate_stability(pipe, data)
     assert set(figures["sets"]) == {"heldout", "unseen", "test"}
+    # per-object rates: the tiny job holds no cup, and one cola-can weight (held out or trained on)
+    assert figures["sets"]["unseen"]["per_object"] == {}
+    assert set(figures["sets"]["heldout"]["per_object"]) <= {"cola-can"}
     stripped = strip_curves(figures)
     for entry in stripped["sets"].values():
         for value in entry.values():
