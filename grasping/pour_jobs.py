@@ -29,7 +29,8 @@ import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text
-from grasping.pour import Episode, EpisodeConfig, observe, placement, run_episode, run_episodes, validation_episodes
+from grasping.pour import (ROBUST_KAPPA, Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
+                           validation_episodes)
 from learning.bo import BayesianOptimizer, hey5_domain, run_two_stage
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel
@@ -162,14 +163,18 @@ def _run_bo(opt: BayesianOptimizer, log: TrialLog, records: list[dict], job: dic
 
 
 def train_bo(bottle: str, log_path, *, seed: int = 0, resume: bool = False, n_initial: int = 5,
-             n_stage1: int = 50, n_stage2: int = 25, acquisition: str = "ei",
+             n_stage1: int = 50, n_stage2: int = 25, acquisition: str = "ei", initial_design: str = "maximin",
              config: EpisodeConfig = EpisodeConfig()) -> dict:
-    """One individual model on ``bottle`` (the seed's 5 + 50 + shrink + 25 protocol)."""
+    """One individual model on ``bottle`` (the seed's 5 + 50 + shrink + 25 protocol). The 5
+    initial points are a space-filling design (``initial_design="maximin"``: the domain centre
+    and a maximin Latin hypercube, :func:`learning.bo.maximin_design`) or, as in the seed,
+    uniform random draws (``"random"``)."""
     squeezable(bottle)
     job = {"kind": "bo", "bottle": bottle, "seed": int(seed), "schedule": [n_initial, n_stage1, n_stage2],
-           "acquisition": acquisition}
+           "acquisition": acquisition, "initial_design": initial_design}
     log, records = _open_log(log_path, job, resume)
-    opt = BayesianOptimizer(hey5_domain(), acquisition=acquisition, n_initial=n_initial, random_state=int(seed))
+    opt = BayesianOptimizer(hey5_domain(), acquisition=acquisition, n_initial=n_initial, random_state=int(seed),
+                            initial_design=initial_design)
     _run_bo(opt, log, records, job, bottle, seed, n_stage1, n_stage2, config, f"bo {bottle}")
     return _run_report(log, opt)
 
@@ -186,12 +191,21 @@ def _run_report(log: TrialLog, opt: BayesianOptimizer) -> dict:
             "mean_ask_s": float(np.mean(asks)) if asks else None}
 
 
-def predicted_optimum(opt: BayesianOptimizer) -> tuple[np.ndarray, float]:
-    """The model's optimum: the current-domain point of least posterior mean (the theta the seed
-    validates for an individual model)."""
-    mean = opt.posterior().mean()
-    i = int(np.argmin(mean))
-    return opt.domain.point(i), float(mean[i])
+def predicted_optimum(opt: BayesianOptimizer, kappa: float = ROBUST_KAPPA,
+                      candidates: int = 4096) -> tuple[np.ndarray, float]:
+    """The model's optimum (the theta the seed validates for an individual or fine-tuned
+    model): among the ``candidates`` current-domain points of least posterior mean, the one of
+    least ``mean + kappa * std`` (the global model's robust choice, ``kappa = 0``: the least
+    mean); returns it and its predicted mean."""
+    post = opt.posterior()
+    mean = post.mean()
+    if kappa == 0:
+        i = int(np.argmin(mean))
+        return opt.domain.point(i), float(mean[i])
+    m = min(candidates, mean.size)
+    idx = np.sort(np.argpartition(mean, m - 1)[:m]) if m < mean.size else np.arange(mean.size)
+    j = int(idx[int(np.argmin(mean[idx] + kappa * post.std_at(idx)))])
+    return opt.domain.point(j), float(mean[j])
 
 
 def load_run(log_path) -> BayesianOptimizer:
@@ -238,7 +252,7 @@ def train_global(logs: Sequence, out_path) -> dict:
     path = model.save(out_path)
     best = {}
     for name, r in zip(names, rs):
-        theta, pred, std = model.best_for(float(np.median(r)))
+        theta, pred, std = model.best_for(float(np.median(r)), kappa=ROBUST_KAPPA)
         best[name] = {"radius_m": float(np.median(r)), "theta": theta.tolist(), "predicted_penalty": pred,
                       "penalty_std": std}
     return {"model": str(path), "bottles": names, "samples": int(sum(len(y) for y in ys)), "best_for": best}
@@ -261,7 +275,7 @@ def finetune(bottle: str, model_path, log_path, *, trials: int = 20, seed: int =
     log, records = _open_log(log_path, job, resume)
     prior = model.prior_for(job["radius_m"])
     opt = BayesianOptimizer(hey5_domain(), prior_mean=prior, random_state=int(seed))
-    before = model.best_for(job["radius_m"])
+    before = model.best_for(job["radius_m"], kappa=ROBUST_KAPPA)
     _run_bo(opt, log, records, job, bottle, seed, int(trials), 0, config, f"finetune {bottle}")
     report = _run_report(log, opt)
     report["before"] = {"theta": before[0].tolist(), "predicted_penalty": before[1]}
@@ -294,14 +308,14 @@ def resolve_policy(model: str | None, theta: Sequence[float] | None) -> dict:
 
 
 def evaluate(bottle: str, policy: dict, *, seed: int = 0, repetitions: int = 5, workers: int = 1,
-             config: EpisodeConfig = EpisodeConfig()) -> dict:
+             config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
     """The seed's validation of ``policy`` (see :func:`resolve_policy`) on ``bottle``."""
     squeezable(bottle)
     kwargs = {"theta": tuple(policy["theta"])} if "theta" in policy else {"model": policy["model"]}
     eps = validation_episodes(bottle, seed=seed, repetitions=repetitions, **kwargs)
     bar = _progress(len(eps), f"eval {bottle}")
     try:
-        recs = run_episodes(eps, workers, config, progress=lambda r: bar.update(1))
+        recs = run_episodes(eps, workers, config, progress=lambda r: bar.update(1), backend=backend, address=address)
     finally:
         bar.close()
     per_pos = {}
@@ -326,7 +340,7 @@ def grid_domain() -> DiscreteDomain:
 
 
 def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, workers: int = 1,
-                config: EpisodeConfig = EpisodeConfig()) -> dict:
+                config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
     """The 375-sample grid baseline in C order (bottom-left corner first, as the seed's Fig. 3d)."""
     squeezable(bottle)
     domain = grid_domain()
@@ -345,7 +359,7 @@ def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, w
         bar.update(1)
 
     try:
-        run_episodes(eps, workers, config, progress=progress)
+        run_episodes(eps, workers, config, progress=progress, backend=backend, address=address)
     finally:
         bar.close()
     trials = sorted((r for r in log.read() if r.get("event") == "trial"), key=lambda r: r["trial"])

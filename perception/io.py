@@ -86,6 +86,18 @@ def read_rgb(path: str | Path) -> np.ndarray:
     return cv2.cvtColor(_decode(path, "RGB image", (h, w, 3), np.uint8), cv2.COLOR_BGR2RGB)
 
 
+def read_gray(path: str | Path, what: str = "IR image", size: tuple[int, int] | None = None) -> np.ndarray:
+    """(H, W) uint8 image from an 8-bit single-channel PNG; ``size = (width, height)`` it must have."""
+    path = Path(path)
+    w, h, depth, color = png_header(path, what)
+    if depth != 8 or color != 0:
+        raise InputError(f"{what} is {depth}-bit {_COLOR_TYPES.get(color, f'colour type {color}')} "
+                         f"(expected an 8-bit single-channel PNG)", source=str(path))
+    if size is not None and (w, h) != tuple(size):
+        raise InputError(f"{what} is {w}x{h} pixels (expected {size[0]}x{size[1]})", source=str(path))
+    return _decode(path, what, (h, w), np.uint8)
+
+
 def read_depth(path: str | Path, size: tuple[int, int] | None = None) -> np.ndarray:
     """(H, W) uint16 depth PNG (0 = no reading); ``size = (width, height)`` it must have."""
     path = Path(path)
@@ -106,8 +118,9 @@ def _reject_constant(name: str):
     raise ValueError(f"non-finite number {name}")
 
 
-def load_json_strict(path: str | Path, what: str):
-    """Parse a JSON file, refusing NaN and Infinity; InputError naming the file otherwise."""
+def load_json_strict(path: str | Path, what: str, finite_only: bool = True):
+    """Parse a JSON file, refusing NaN and Infinity (unless ``finite_only`` is false: the caller
+    then checks every value it uses and names the field); InputError naming the file otherwise."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{what} not found (expected an existing JSON file)", source=str(path))
@@ -116,7 +129,7 @@ def load_json_strict(path: str | Path, what: str):
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read {what}: {exc.__class__.__name__}", source=str(path)) from None
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        return json.loads(text, parse_constant=_reject_constant) if finite_only else json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(f"{what} is not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})",
                          source=str(path)) from None
@@ -185,12 +198,12 @@ def parse_camera(entry, source: str) -> CameraInfo:
 
 def read_camera(path: str | Path) -> CameraInfo:
     """Camera of one view from ``CAMERA.json`` (see the module docstring)."""
-    return parse_camera(load_json_strict(path, "camera file"), str(path))
+    return parse_camera(load_json_strict(path, "camera file", finite_only=False), str(path))
 
 
 def read_scene_camera(path: str | Path, view: int) -> CameraInfo:
     """Camera of view ``view`` from a BOP ``scene_camera.json`` (keys are view ids)."""
-    data = load_json_strict(path, "scene camera file")
+    data = load_json_strict(path, "scene camera file", finite_only=False)
     if not isinstance(data, dict) or str(view) not in data:
         views = ", ".join(sorted(data, key=lambda k: int(k) if k.isdigit() else 0)[:10]) if isinstance(data, dict) else ""
         raise InputError(f"no view {view} (expected one of: {views or 'none'})", source=str(path))

@@ -24,6 +24,8 @@ COMMAND_MODULES = (
     "grasping.cli.sheet",
     "grasping.cli.pour",
     "grasping.cli.stability",
+    "grasping.cli.reactive",
+    "grasping.cli.bench",
 )
 
 

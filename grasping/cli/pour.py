@@ -22,6 +22,9 @@ def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     if workers:
         p.add_argument("--workers", type=int, default=1, help="worker processes for the trials (default 1)")
+        p.add_argument("--backend", choices=("local", "ray"), default="local",
+                       help="run the trials on local processes (default) or on Ray")
+        p.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
 
 
 def register(top, groups) -> None:
@@ -30,6 +33,8 @@ def register(top, groups) -> None:
     bo.add_argument("--log", default=None, help="trial log (default runs/pour/bo-BOTTLE-sSEED.jsonl)")
     bo.add_argument("--resume", action="store_true", help="continue the trial log")
     bo.add_argument("--acquisition", choices=("ei", "pi", "ucb"), default="ei", help="acquisition (default ei)")
+    bo.add_argument("--initial-design", choices=("maximin", "random"), default="maximin",
+                    help="the 5 initial points: centre + maximin Latin hypercube (default) or uniform random (seed)")
     _common(bo)
     bo.set_defaults(func=_train_bo)
 
@@ -89,7 +94,7 @@ def _train_bo(args) -> int:
     from grasping.pour_jobs import train_bo
 
     rep = train_bo(args.bottle, args.log or _bo_log(args.bottle, args.seed), seed=args.seed, resume=args.resume,
-                   acquisition=args.acquisition)
+                   acquisition=args.acquisition, initial_design=args.initial_design)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful trials, first at "
                             f"{rep['first_success_trial']}; predicted optimum {rep['predicted_optimum']} "
                             f"(P {rep['predicted_penalty']:.0f}); log {rep['log']}")
@@ -127,7 +132,8 @@ def _eval_bottle(args) -> int:
         raise InputError(f"--repetitions: expected a positive integer, got {args.repetitions}")
     model = args.model if (args.model is not None or args.theta is not None) else DEFAULT_MODEL
     policy = resolve_policy(model, args.theta)
-    rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers)
+    rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers,
+                   backend=args.backend, address=args.address)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful "
                             f"({100 * rep['success_rate']:.0f} %), failures {rep['failures']}")
 
@@ -137,5 +143,6 @@ def _eval_grid(args) -> int:
 
     _check_workers(args)
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
-    rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers)
+    rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
+                      backend=args.backend, address=args.address)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")

@@ -58,6 +58,10 @@ def test_two_objects_end_to_end(scene, tmp_path):
     assert abs(bottle["height_m"] - spec.height_m) < 0.002
     assert abs(bottle["max_radius_m"] - spec.max_radius()) < 0.001
     assert abs(bottle["grasp_radius_m"] - rg) < 0.001 and abs(bottle["grasp_height_m"] - hg) < 0.008
+    grasp = bottle["grasp"]  # the chain's blocks: Table 1 ranges, three fingertips
+    assert grasp["model"] == "global-bo" and 0 <= grasp["thumb_rad"] <= 6.1 and 0 <= grasp["index_rad"] <= 6.7
+    assert 0 <= grasp["mrl_rad"] <= 9.1 and abs(grasp["height_offset_m"]) <= 0.015 + 1e-9
+    assert bottle["impedance"]["model"] == "gmm-stability" and len(bottle["impedance"]["stiffness"]) == 3
     gt = rendered.labels[1]
     assert np.linalg.norm(np.asarray(sheet["center_m"]) - gt["center_m"]) < 0.002
     yaw_err = (sheet["yaw_rad"] - gt["yaw_rad"] + np.pi / 2) % np.pi - np.pi / 2
@@ -177,3 +181,34 @@ def test_usage_errors(capsys, files, tmp_path):
     assert code == 2 and "scene folder not found" in err
     code, out, err = _run(capsys, "--scene", tmp_path, "--rgb", files["rgb"])
     assert code == 2 and "not both" in err
+
+
+@pytest.mark.slow
+def test_sheet_grasp_block_from_the_back_image(files, tmp_path, capsys):
+    """With the soft gripper's back IR image at the lock depth, sheets get the AE+GRNN block
+    (the same close distance the learned initial grasp uses); a wrong image is one line, exit 2."""
+    from grasping.sheet import SheetModels
+    from sim.objects import get
+    from sim.sheet_task import Episode, SheetScene, SheetTaskConfig
+
+    config = SheetTaskConfig()
+    scene = SheetScene(get("pattern-sheet"), Episode.draw(get("pattern-sheet"), config, np.random.default_rng(5)),
+                       config, seed=5)
+    try:
+        scene.execute("down", config.approach_height_m - config.down_height_m)
+        image = scene.back_image()
+    finally:
+        scene.close()
+    back = tmp_path / "back.png"
+    cv2.imwrite(str(back), image)
+    code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                          "--sheet-back-image", back)
+    assert code == 0, err
+    sheet = next(o for o in json.loads(out)["objects"] if o["class"] == "sheet")
+    assert sheet["grasp"]["model"] == "ae-grnn"
+    assert sheet["grasp"]["close_distance_m"] == pytest.approx(SheetModels.load().close_distance(image))
+    assert 0.0 <= sheet["grasp"]["close_distance_m"] <= 0.05
+    cv2.imwrite(str(back), image[:100])
+    code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                          "--sheet-back-image", back)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and "back.png" in err
