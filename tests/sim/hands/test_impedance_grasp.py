@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from graspchain.errors import InputError
 from sim.hands.impedance_grasp import GraspSetup, SlipMonitor, build_grasp, grasp_geometry
 from sim.hands.impedance import Preshape
 from sim.objects import get
@@ -55,8 +54,11 @@ def test_box_is_turned_so_its_thin_side_faces_the_fingers():
     z, yaw, touching, shape = grasp_geometry(get("food-box"), Preshape(), 0.015)
     assert shape == "flat" and yaw == pytest.approx(np.pi / 2) and z == pytest.approx(0.07)
     np.testing.assert_allclose(np.abs(touching[:, 0]), 0.02 + 0.015)
-    with pytest.raises(InputError):
-        grasp_geometry(get("bottle-a"), Preshape(), 0.015)
+    bottle = get("bottle-d")  # a revolved bottle is held like a frustum, at its centre of mass
+    z, yaw, touching, shape = grasp_geometry(bottle, Preshape(), 0.015)
+    assert shape == "round" and yaw == 0.0 and z == pytest.approx(bottle.mass_properties()[1][2])
+    radial = np.hypot(touching[:, 0], touching[:, 1])
+    np.testing.assert_allclose(radial, bottle.radius_at(z + np.asarray(Preshape().heights_m)) + 0.015, atol=1e-3)
 
 
 def test_gentle_release_passes_the_load_to_the_fingertips_with_less_of_a_drop(world):
