@@ -63,6 +63,20 @@ COMPARISONS: dict[str, list[Row]] = {
         Row("render 640x480 (median)", "about 85 ms (our notes)", ("render_ms_640x480_median",), "ms"),
         Row("settle: largest residual speed after 2 s", "at rest", ("settle_max_speed_mps",), "m/s"),
     ],
+    "perception": [
+        Row("detection recall", ">= 98 % (target)", ("recall",), "%", 100.0),
+        Row("detection precision", ">= 98 % (target)", ("precision",), "%", 100.0),
+        Row("classification accuracy", ">= 99 % (target)", ("classification_accuracy",), "%", 100.0),
+        Row("grasp radius error, median", "<= 1.0 mm (target); seed 001 used a Mask R-CNN mask on depth",
+            ("errors", "grasp_radius_mm", "ours", "median"), "mm"),
+        Row("grasp radius error, p90", "<= 2.5 mm (target)", ("errors", "grasp_radius_mm", "ours", "p90"), "mm"),
+        Row("grasp radius error of the mask-and-depth baseline, median", "—",
+            ("errors", "grasp_radius_mm", "baseline", "median"), "mm"),
+        Row("height error, median", "<= 2 mm (target)", ("errors", "height_mm", "ours", "median"), "mm"),
+        Row("bottle position error, median", "<= 3 mm (target)", ("errors", "position_mm", "ours", "median"), "mm"),
+        Row("sheet yaw error, median", "<= 2 deg (target)", ("errors", "sheet_yaw_deg", "ours", "median"), "deg"),
+        Row("in-process latency, CPU median", "<= 250 ms (target)", ("latency_in_process_ms", "cpu_median"), "ms"),
+    ],
     "reactive": _table41() + [
         Row("Fig. 4.7: iteration at which BO first beats the manual grid", "within 10 (target)",
             ("fig47", "bo_first_beats_grid_at_iteration")),
@@ -160,8 +174,8 @@ def build(runs: str | Path, out: str | Path, packages: dict[str, str]) -> dict[s
         body.append(f"<h2>{html.escape(title)}</h2>")
         rows = COMPARISONS.get(topic, [])
         if rows:
-            md += ["| figure | seed (published) | ours |", "|---|---|---|"]
-            body.append("<table><tr><th>figure</th><th>seed (published)</th><th>ours</th></tr>")
+            md += ["| figure | seed (published) or target | ours |", "|---|---|---|"]
+            body.append("<table><tr><th>figure</th><th>seed (published) or target</th><th>ours</th></tr>")
             for r in rows:
                 ours = _fmt(_lookup(d, r.path), r.scale) + (f" {r.unit}" if r.unit and _lookup(d, r.path) is not None else "")
                 md.append(f"| {r.label} | {r.seed} | {ours} |")
