@@ -58,6 +58,28 @@ def _table41() -> list[Row]:
     return rows
 
 
+def _stability() -> list[Row]:
+    """Seed 002: TPR/FPR of the GMM and the one-class SVM, the negatives' decisions, Table II."""
+    unseen = ("estimators", "chosen", "sets", "unseen")
+    svm = ("estimators", "variants", "roc_unclipped", "sets", "unseen", "svm")
+    rows = [Row("GMM TPR, unseen object (cup)", "82.27 %", unseen + ("gmm", "tpr"), "%", 100.0),
+            Row("GMM FPR, unseen object (cup)", "15.01 %", unseen + ("gmm", "fpr"), "%", 100.0),
+            Row("GMM TPR, held-out weights of the training objects", "—",
+                ("estimators", "chosen", "sets", "heldout", "gmm", "tpr"), "%", 100.0),
+            Row("one-class SVM TPR, unseen object", "84.66 %", svm + ("tpr",), "%", 100.0),
+            Row("one-class SVM FPR, unseen object", "29.72 %", svm + ("fpr",), "%", 100.0)]
+    for mode, pub in (("stable", "8.70 %"), ("impedance", "33.70 %"), ("explore", "57.60 %")):
+        rows.append(Row(f"negatives judged {mode}", pub, ("estimators", "chosen", "all_negatives_breakdown", mode),
+                        "%", 100.0))
+    for obj, (without, with_) in {"cola-can": (17.2, 69.0), "food-box": (12.8, 84.0), "box": (37.2, 121.2),
+                                  "cup": (15.0, 146.4)}.items():
+        rows.append(Row(f"Table II {obj}: supported weight without adaptation", f"{without} g",
+                        ("table2", "objects", obj, "without", "mean_g"), "g"))
+        rows.append(Row(f"Table II {obj}: with adaptation", f"{with_} g",
+                        ("table2", "objects", obj, "with", "mean_g"), "g"))
+    return rows
+
+
 COMPARISONS: dict[str, list[Row]] = {
     "foundation": [
         Row("render 640x480 (median)", "about 85 ms (our notes)", ("render_ms_640x480_median",), "ms"),
@@ -77,6 +99,7 @@ COMPARISONS: dict[str, list[Row]] = {
         Row("sheet yaw error, median", "<= 2 deg (target)", ("errors", "sheet_yaw_deg", "ours", "median"), "deg"),
         Row("in-process latency, CPU median", "<= 250 ms (target)", ("latency_in_process_ms", "cpu_median"), "ms"),
     ],
+    "stability": _stability(),
     "reactive": _table41() + [
         Row("Fig. 4.7: iteration at which BO first beats the manual grid", "within 10 (target)",
             ("fig47", "bo_first_beats_grid_at_iteration")),
