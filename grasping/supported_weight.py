@@ -109,3 +109,41 @@ def weight_test(world, object_name: str, run: int, pipeline=None, config: Weight
             "final_stiffness_npm": record.arrays["K"][-1].tolist() if record.n else [k0] * 3,
             "sim_s": float(record.arrays["t"][-1]) if record.n else 0.0, "wall_s": record.wall_s,
             "counts": adaptation.counts if adaptation else None, "log": adaptation.log if adaptation else None}
+
+
+def _pipeline(model_path: str):
+    from learning.stability_pipeline import StabilityPipeline
+
+    return StabilityPipeline.load(model_path)
+
+
+def _paired_run(pipeline, task: tuple) -> tuple[dict, dict]:
+    from sim.world import World, WorldConfig
+
+    object_name, run, config = task
+    world = World(WorldConfig(timestep_s=0.005))
+    try:
+        base = weight_test(world, object_name, run, None, config)
+        adapted = weight_test(world, object_name, run, pipeline, config, k_min=base["k_min_npm"])
+    finally:
+        world.close()
+    return base, adapted
+
+
+def paired_runs(object_name: str, runs: int, model_path: str, config: WeightTestConfig = WeightTestConfig(), *,
+                workers: int = 1, backend: str = "local", address: str | None = None,
+                on_run=None) -> dict[str, list[dict]]:
+    """``runs`` runs of the protocol, each without and then with adaptation (the same grasp and
+    the same ``K_min``), on ``workers`` local processes or on Ray (:mod:`grasping.parallel`);
+    every run is independent and seeded, so the results do not depend on the backend.
+    Returns ``{"without": [...], "with": [...]}`` in run order."""
+    from grasping.parallel import imap_unordered
+
+    done: dict[int, tuple[dict, dict]] = {}
+    for (_, run, _), pair in imap_unordered(_paired_run, [(object_name, r, config) for r in range(runs)],
+                                            workers=workers, backend=backend, address=address,
+                                            init=_pipeline, init_args=(str(model_path),)):
+        done[run] = pair
+        if on_run is not None:
+            on_run(run)
+    return {"without": [done[r][0] for r in range(runs)], "with": [done[r][1] for r in range(runs)]}

@@ -52,6 +52,10 @@ def register(top, groups) -> None:
     ad.add_argument("--rate-gps", type=float, default=5.0, help="weight added per second, g/s (default 5)")
     ad.add_argument("--seed", type=int, default=0, help="seed of the grasp configurations")
     ad.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ad.add_argument("--workers", type=int, default=1, help="worker processes for the runs (default 1)")
+    ad.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="run the runs on local processes (default) or on Ray")
+    ad.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
     add_json_flag(ad)
     ad.set_defaults(func=_adaptation)
 
@@ -121,9 +125,8 @@ def _adaptation(args: argparse.Namespace) -> int:
 
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
-    from grasping.supported_weight import WeightTestConfig, weight_test
+    from grasping.supported_weight import WeightTestConfig, paired_runs
     from sim.objects import get
-    from sim.world import World, WorldConfig
 
     if args.runs < 1:
         raise InputError(f"--runs: expected a positive integer, got {args.runs}")
@@ -132,21 +135,14 @@ def _adaptation(args: argparse.Namespace) -> int:
     if not getattr(get(args.object), "seed_weights_kg", ()):
         raise InputError(f"--object: expected an object with Table I weights (cola-can, food-box, box, cup), "
                          f"got {args.object!r}")
-    pipe = _load(args.model)
+    _load(args.model)  # a missing or corrupt model: one line, exit 2, before any physics
     config = WeightTestConfig(rate_kgps=args.rate_gps / 1000.0, seed=args.seed)
-    world = World(WorldConfig(timestep_s=0.005))
-    runs = {"without": [], "with": []}
-    bar = tqdm(total=2 * args.runs, desc=f"adaptation {args.object}", disable=args.no_progress, file=sys.stderr)
+    bar = tqdm(total=args.runs, desc=f"adaptation {args.object}", disable=args.no_progress, file=sys.stderr)
     try:
-        for run in range(args.runs):
-            base = weight_test(world, args.object, run, None, config)
-            runs["without"].append(base)
-            bar.update(1)
-            runs["with"].append(weight_test(world, args.object, run, pipe, config, k_min=base["k_min_npm"]))
-            bar.update(1)
+        runs = paired_runs(args.object, args.runs, args.model, config, workers=args.workers, backend=args.backend,
+                           address=args.address, on_run=lambda r: bar.update(1))
     finally:
         bar.close()
-        world.close()
     figures = summarise(args.object, runs)
     if args.json:
         emit_json(figures)

@@ -35,3 +35,22 @@ def test_short_adaptation_episode_runs_the_estimator_every_sample():
     world.close()
     assert sum(res["counts"].values()) == len(res["log"]) > 10
     assert res["supported_kg"] > 0.016 and res["ended"] in ("steady-slip", "lost", "cap")
+
+
+@pytest.mark.slow
+def test_paired_runs_are_the_same_on_every_backend():
+    from grasping.impedance_plan import DEFAULT_MODEL
+    from grasping.supported_weight import paired_runs
+
+    def key(runs):
+        return [(r["supported_kg"], r["ended"], r["k_min_npm"]) for cond in ("without", "with") for r in runs[cond]]
+
+    one = paired_runs("box", 2, str(DEFAULT_MODEL))
+    assert key(paired_runs("box", 2, str(DEFAULT_MODEL), workers=2)) == key(one)
+    pytest.importorskip("ray", reason="Ray is not installed (pip install 'graspchain[ray]')")
+    import ray
+
+    try:
+        assert key(paired_runs("box", 2, str(DEFAULT_MODEL), workers=2, backend="ray")) == key(one)
+    finally:
+        ray.shutdown()
