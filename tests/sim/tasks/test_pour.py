@@ -82,7 +82,8 @@ def test_theta_validation():
 def test_known_good_and_known_bad_theta_reach_the_right_stage():
     bottle = squeezable("bottle-a")
     target = ground_truth_target_for_tests(bottle)
-    good = run_trial(bottle, (0.0, 0.0, 0.0), target, GraspParams(6.1, 2.6, 6.8, 0.0), seed=16)
+    # the Table 1 centre: it placed bottle A at the first trial of every measured BO run
+    good = run_trial(bottle, (0.0, 0.0, 0.0), target, GraspParams(3.8, 4.1, 5.3, 0.0), seed=16)
     assert good.stage == "place" and good.penalty == -300.0, good.to_dict()
     assert good.details["wall_time_s"] < 60
     loose = run_trial(bottle, (0.0, 0.0, 0.0), target, GraspParams(1.6, 1.6, 1.6, 0.0), seed=16)
