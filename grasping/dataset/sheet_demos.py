@@ -109,13 +109,14 @@ def key_states(motions: np.ndarray) -> list[int]:
     return [0] + [int(t) for t in np.flatnonzero(m[1:] != m[:-1]) + 1] + ([int(m.size - 1)] if m.size > 1 else [])
 
 
-def make_item(spec: SheetDemosJob, index: int, world: World) -> dict[str, bytes]:
+def make_item(spec: SheetDemosJob, index: int, worlds: dict[float, World]) -> dict[str, bytes]:
     name = spec.objects[index % len(spec.objects)]
     obj = get_object(name)
     rng = np.random.default_rng([spec.seed, index])
     task = spec.task
     episode = Episode.draw(obj, task, rng)
     seed = spec.seed * 100003 + index
+    world = _world(worlds, task.timestep_for(episode.sheet(obj).size_m[2]))
     scene = SheetScene(obj, episode, task, seed=seed, world=world)
     trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True, seed=seed)
     motion_idx = np.array([MOTIONS.index(m) for m in motions], dtype=np.int64)
