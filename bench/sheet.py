@@ -84,7 +84,8 @@ def rotation_table(runs: int, seed: int = 0) -> dict:
         rows = [rotation_json(optimise_rotation(spec, seed=seed * 100 + 10 * pocket + k)) for k in range(runs)]
         out[str(pocket)] = rows
         print(f"  pocket {pocket}: " + ", ".join(f"{'ok' if r['success'] else 'no'} {r['trials']} trials "
-                                                  f"{r['falls']} falls" for r in rows), file=sys.stderr, flush=True)
+                                                  f"{r['falls']} falls {r['caught']} caught" for r in rows),
+              file=sys.stderr, flush=True)
     return out
 
 
@@ -180,6 +181,7 @@ def main(argv=None) -> int:
         t4 = rotation_table(args.rotation_runs, seed=args.seed)
         trials = [r["trials"] for runs in t4.values() for r in runs]
         out["table4"] = {"pockets": t4, "falls": int(sum(r["falls"] for runs in t4.values() for r in runs)),
+                         "caught_slides": int(sum(r["caught"] for runs in t4.values() for r in runs)),
                          "successes": int(sum(r["success"] for runs in t4.values() for r in runs)),
                          "runs": len(trials), "median_trials": float(np.median(trials))}
         if args.plot:

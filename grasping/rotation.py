@@ -22,7 +22,7 @@ import numpy as np
 from graspchain.config import require
 from learning.safeopt import (NoSafePointError, SafeBayesianOptimizer, initial_grasp_point, rotation_criterion,
                               rotation_domain, rotation_stop, run_safe_bo)
-from perception.side_view import AngleTracker, SideView, measure
+from perception.side_view import AngleTracker, SideView, carried_point, measure
 from sim.objects.primitives import SheetSpec
 from sim.rotation_task import RotationConfig, RotationScene
 
@@ -89,8 +89,9 @@ def first_point(extent: Extent, domain=None) -> np.ndarray:
 class RotationTrial:
     """One exploring trial: grasp point ``a`` (m), measured ``theta_deg`` and ``J``, the true
     rotation (deg, ground truth), whether the object fell (ground truth, for counting), the grasp
-    depth used, the actuator force when the rotation was seen to start (N) and how far the object
-    slid against the pinch (ground truth, m)."""
+    depth used, the actuator force when the rotation was seen to start (N), how far the object
+    slid against the pinch (ground truth, m), whether the side images showed it sliding (``caught``:
+    the gripper then closed again at once) and the largest slide they showed (m on the grasp plane)."""
 
     a: tuple[float, float]
     theta_deg: float
@@ -100,6 +101,8 @@ class RotationTrial:
     depth_used_m: float
     onset_force_n: float = 0.0
     slip_m: float = 0.0
+    caught: bool = False
+    image_slip_m: float = 0.0
 
 
 def _held(view, grip_uv, radius_px: float) -> bool:
@@ -111,11 +114,15 @@ def _held(view, grip_uv, radius_px: float) -> bool:
     return bool(u0 - radius_px <= gu <= u1 + radius_px and v0 - radius_px <= gv <= v1 + radius_px)
 
 
-def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, latency_s: float = 0.05,
-                   config: RotationConfig = RotationConfig(), scene: RotationScene | None = None) -> RotationTrial:
+def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, latency_s: float | None = None,
+                   slip_stop_m: float = 0.003, config: RotationConfig = RotationConfig(), scene: RotationScene | None = None) -> RotationTrial:
     """Set up, grasp at ``a`` (m), loosen until the rotation starts, hold the force, let it settle,
-    tighten again and measure (see the module docstring). ``scene``: a fresh scene to use (closed
-    afterwards); by default one is built for ``spec``."""
+    tighten again and measure (see the module docstring). ``latency_s``: how long the stop command
+    takes to reach the actuator (default one camera frame, ``1 / config.camera_rate_hz``).
+    ``slip_stop_m``: a slide of the object against the pinch larger than this (side images, on the
+    grasp plane) makes the gripper close again at once.
+    ``scene``: a fresh scene to use (closed afterwards); by default one is built for ``spec``."""
+    latency_s = 1.0 / config.camera_rate_hz if latency_s is None else float(latency_s)
     scene = scene or RotationScene(spec, config, seed=seed)
     a = (float(a[0]), float(a[1]))
     try:
@@ -136,15 +143,25 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
             return RotationTrial(a, 0.0, 0.0, 0.0, True, depth)
         tracker = AngleTracker(start)
         every = max(1, int(round(1.0 / (config.camera_rate_hz * scene.world.dt))))
-        theta, lost = 0.0, False
+        slip_limit_px = slip_stop_m * cam.intrinsics.K[0, 0] / scene.plane_depth_m
+        theta, lost, slid, tight, slip_px = 0.0, False, False, False, 0.0
 
         def look() -> None:
-            nonlocal theta, lost
+            nonlocal theta, lost, slid, slip_px
             v = measure(scene.side_image())
             if _held(v, grip_uv, radius_px):
                 theta = tracker.update(v)
+                slip_px = max(slip_px, float(np.linalg.norm(carried_point(start, v, theta, grip_uv) - grip_uv)))
+                slid = slid or slip_px > slip_limit_px
             else:
                 lost = True
+
+        def catch() -> None:
+            # the object slides against the pinch: grip again at once (one camera frame later)
+            nonlocal tight
+            scene.world.run(latency_s)
+            scene.tighten()
+            tight = True
 
         scene.start_opening()
         onset_force = 0.0
@@ -152,17 +169,23 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
             scene.world.step()
             if k % every == 0:
                 look()
-                if lost or abs(theta) > np.radians(onset_deg):
+                if lost or slid or abs(theta) > np.radians(onset_deg):
                     onset_force = scene.grip_force_n
                     break
-        scene.world.run(latency_s)  # the stop command reaches the actuator one camera frame later
-        scene.stop_opening()
+        if slid:
+            catch()
+        else:
+            scene.world.run(latency_s)  # the stop command reaches the actuator one camera frame later
+            scene.stop_opening()
         for k in range(int(config.settle_s / scene.world.dt)):
             scene.world.step()
             if k % every == 0 and not lost:
                 look()
+                if slid and not tight:
+                    catch()
         if not lost:
-            scene.tighten()
+            if not tight:
+                scene.tighten()
             scene.world.run(config.tighten_s)
             look()
         truth = scene.object_state()
@@ -171,7 +194,8 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
         return RotationTrial(a=a, theta_deg=theta_deg, J=float(J),
                              true_theta_deg=abs(float(np.degrees(truth.rotation_rad - truth0))),
                              fallen=truth.fallen, depth_used_m=depth, onset_force_n=float(onset_force),
-                             slip_m=scene.pinch_slip_m())
+                             slip_m=scene.pinch_slip_m(), caught=bool(slid),
+                             image_slip_m=float(slip_px * scene.plane_depth_m / cam.intrinsics.K[0, 0]))
     finally:
         scene.close()
 

@@ -13,7 +13,9 @@ the notch the front finger cuts into it. From it:
 * the centroid and extents in metres on the object plane (``metres_per_pixel`` = depth / f).
 
 :class:`AngleTracker` unwraps successive angles (a rectangle's axis is defined modulo pi) into
-a continuous rotation, so that rotations past 90 degrees are measured.
+a continuous rotation, so that rotations past 90 degrees are measured; :func:`carried_point`
+says where an image point fixed to the object in the first view has moved (to see the object
+slide against the grasp, not only turn about it).
 """
 
 from __future__ import annotations
@@ -93,3 +95,13 @@ class AngleTracker:
         k = np.round((self.rotation - raw) / np.pi)
         self.rotation = float(raw + k * np.pi)
         return self.rotation
+
+
+def carried_point(first: SideView, view: SideView, rotation_rad: float, point_px) -> np.ndarray:
+    """Where the image point ``point_px`` (u, v) of the object in ``first`` lies in ``view`` (u, v),
+    if the object moved rigidly in the image plane: turned by ``rotation_rad`` (the sense of
+    ``angle_rad``: counter-clockwise with v up) about its centroid and translated with it."""
+    d = np.asarray(point_px, float) - first.centroid_px
+    c, s = np.cos(rotation_rad), np.sin(rotation_rad)
+    x, y = d[0], -d[1]  # v up
+    return np.array([view.centroid_px[0] + c * x - s * y, view.centroid_px[1] - (s * x + c * y)])

@@ -83,7 +83,8 @@ def rotation_json(run) -> dict:
             "best_a_mm": [round(1e3 * v, 1) for v in run.best.a], "best_J": round(run.best.J, 2),
             "explored": [{"a_mm": [round(1e3 * v, 1) for v in t.a], "J": round(t.J, 2),
                           "theta_deg": round(t.theta_deg, 2), "true_theta_deg": round(t.true_theta_deg, 2),
-                          "fallen": t.fallen} for t in run.trials]}
+                          "fallen": t.fallen, "caught": t.caught} for t in run.trials],
+            "caught": int(sum(t.caught for t in run.trials))}
 
 
 def _eval_sheet(args: argparse.Namespace) -> int:

@@ -2,8 +2,12 @@
 expert (:mod:`grasping.sheet_expert`, privileged simulator state) on randomised sheets.
 
 Item ``i`` of a job with seed ``s``: object ``objects[i % len(objects)]``, episode (overhang,
-lateral offset, yaw, friction) drawn from ``numpy.random.default_rng([s, i])``, world and IR
-noise seeded with ``s * 100003 + i``. Files of an item:
+lateral offset, yaw, friction and, with ``size_scale``, length and width factors) drawn from
+``numpy.random.default_rng([s, i])``, world and IR noise seeded with ``s * 100003 + i``. In a
+share ``slip_share`` of the items a slip is scheduled before the first stand-up command (the
+sheet's friction drops to ``slip_friction_scale`` of its value for ``slip_duration_s``, starting
+U(0, 0.6) s into the command): the physics decides what happens, the expert reacts to it (the
+demonstrations then hold re-grasps). Files of an item:
 
 * ``demo.npz`` (written with fixed zip timestamps, so the bytes depend only on the spec and the
   index): ``initial_image`` (192, 256) uint8 -- the back image when the right fingertip has
@@ -48,6 +52,10 @@ class SheetDemosJob:
     objects: tuple[str, ...] = TRAIN_OBJECTS
     frame_rate_hz: float = 10.0
     max_commands: int = 12
+    size_scale: tuple[float, float] = (1.0, 1.0)
+    slip_share: float = 0.0
+    slip_friction_scale: float = 0.2
+    slip_duration_s: float = 0.4
 
     def __post_init__(self) -> None:
         require(self.kind == "sheet-demos", "kind", "'sheet-demos'", self.kind)
@@ -64,6 +72,12 @@ class SheetDemosJob:
             require(isinstance(spec, SheetSpec), "objects", "sheet presets (see 'graspchain objects list')", name)
         require(0 < self.frame_rate_hz <= 60, "frame_rate_hz", "a rate in (0, 60] Hz", self.frame_rate_hz)
         require(1 <= self.max_commands <= 50, "max_commands", "an integer in [1, 50]", self.max_commands)
+        require(len(self.size_scale) == 2 and 0.5 <= self.size_scale[0] <= self.size_scale[1] <= 1.5, "size_scale",
+                "[low, high] within 0.5-1.5", list(self.size_scale))
+        require(0.0 <= self.slip_share <= 1.0, "slip_share", "a share in [0, 1]", self.slip_share)
+        require(0.0 < self.slip_friction_scale <= 1.0, "slip_friction_scale", "a factor in (0, 1]",
+                self.slip_friction_scale)
+        require(self.slip_duration_s > 0, "slip_duration_s", "a positive duration in s", self.slip_duration_s)
 
     @property
     def items(self) -> int:
@@ -71,7 +85,7 @@ class SheetDemosJob:
 
     @property
     def task(self) -> SheetTaskConfig:
-        return SheetTaskConfig(frame_rate_hz=self.frame_rate_hz)
+        return SheetTaskConfig(frame_rate_hz=self.frame_rate_hz, size_scale=tuple(self.size_scale))
 
 
 def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
@@ -118,7 +132,15 @@ def make_item(spec: SheetDemosJob, index: int, worlds: dict[float, World]) -> di
     seed = spec.seed * 100003 + index
     world = _world(worlds, task.timestep_for(episode.sheet(obj).size_m[2]))
     scene = SheetScene(obj, episode, task, seed=seed, world=world)
-    trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True, seed=seed)
+    slip = bool(rng.uniform() < spec.slip_share)
+    slip_after = float(rng.uniform(0.0, 0.6))
+
+    def disturb(k: int, motion: str) -> None:
+        if slip and k == 0:
+            scene.schedule_slip(slip_after, spec.slip_duration_s, spec.slip_friction_scale)
+
+    trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True, seed=seed,
+                                                        before_command=disturb)
     motion_idx = np.array([MOTIONS.index(m) for m in motions], dtype=np.int64)
     arrays = {"initial_image": image, "d_close_m": np.float64(trace.d_close_m),
               "frames": np.stack(frames).astype(np.uint8), "motions": motion_idx,
@@ -126,5 +148,5 @@ def make_item(spec: SheetDemosJob, index: int, worlds: dict[float, World]) -> di
     meta = {"object": name, "index": index, "episode": episode.__dict__, "d_close_m": trace.d_close_m,
             "commands": [[m, a] for m, a in trace.commands], "recoveries": trace.recoveries,
             "success": trace.success, "reason": trace.reason, "frames": int(motion_idx.size),
-            "key_states": key_states(motion_idx), "privileged_expert": True}
+            "key_states": key_states(motion_idx), "slip_scheduled": slip, "privileged_expert": True}
     return {"demo.npz": npz_bytes(arrays), "demo.json": dumps_json(meta).encode()}

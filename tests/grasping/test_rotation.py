@@ -31,3 +31,11 @@ def test_extent_from_the_side_image_matches_the_box():
 def test_grasp_near_the_centre_of_mass_drops_the_box():
     trial = rotation_trial(get("pocket-box").replace(pocket=0), (0.036, 0.004))
     assert trial.J == 0.0 and trial.fallen
+
+
+@pytest.mark.slow
+def test_a_slide_seen_in_the_side_images_is_caught():
+    # near the centre of mass the box slides before it turns; deep enough, the re-closing gripper catches it
+    trial = rotation_trial(get("pocket-box").replace(pocket=1), (0.036, 0.026))
+    assert trial.caught and not trial.fallen and trial.J < 30.0
+    assert trial.slip_m > 0.005  # it did slide (ground truth)

@@ -1,10 +1,11 @@
 """Side-camera angle measurement on a rendered sheet at known angles."""
 
+import cv2
 import numpy as np
 import pybullet as p
 import pytest
 
-from perception.side_view import AngleTracker, measure
+from perception.side_view import AngleTracker, carried_point, measure
 from sim.objects import get
 from sim.sheet_task import side_camera
 
@@ -39,3 +40,26 @@ def test_rotation_measured_within_two_degrees(world, name):
 
 def test_nothing_visible_gives_none():
     assert measure(np.zeros((192, 256), np.uint8)) is None
+
+
+def _square(centre, angle_deg, half=30):
+    img = np.zeros((192, 256), np.uint8)
+    box = cv2.boxPoints(((float(centre[0]), float(centre[1])), (2 * half, half), -angle_deg))
+    cv2.fillConvexPoly(img, np.round(box).astype(np.int32), 200)
+    return img
+
+
+def test_carried_point_follows_a_rigid_turn_and_shows_a_slide():
+    first = measure(_square((128, 96), 0.0))
+    pivot = np.array([150.0, 90.0])
+    # turn the rectangle by 30 degrees (counter-clockwise, v up) about the pivot: the pivot stays put
+    t = np.radians(30.0)
+    d = np.array([128.0, 96.0]) - pivot
+    x, y = d[0], -d[1]
+    centre = pivot + [np.cos(t) * x - np.sin(t) * y, -(np.sin(t) * x + np.cos(t) * y)]
+    turned = measure(_square(centre, 30.0))
+    rot = AngleTracker(first).update(turned)
+    assert np.degrees(rot) == pytest.approx(30.0, abs=1.5)
+    assert np.linalg.norm(carried_point(first, turned, rot, pivot) - pivot) < 1.5
+    slid = measure(_square(centre + [0, 12], 30.0))  # the same turn, then 12 px down
+    assert np.linalg.norm(carried_point(first, slid, rot, pivot) - pivot) == pytest.approx(12.0, abs=1.5)

@@ -24,6 +24,13 @@ def test_rejects_objects_that_are_not_sheets():
         from_mapping(SheetDemosJob, {**TINY, "objects": ["bottle-a"]})
 
 
+def test_rejects_bad_size_scale_and_slip_share():
+    with pytest.raises(FieldError, match="size_scale"):
+        from_mapping(SheetDemosJob, {**TINY, "size_scale": [1.2, 0.9]})
+    with pytest.raises(FieldError, match="slip_share"):
+        from_mapping(SheetDemosJob, {**TINY, "slip_share": 1.5})
+
+
 def test_key_states_are_the_frames_where_the_motion_changes():
     motions = np.array([1, 1, 1, 3, 3, 0, 0, 0, 0])
     assert key_states(motions) == [0, 3, 5, 8]
@@ -40,12 +47,13 @@ def test_npz_bytes_are_stable_and_loadable():
 @pytest.mark.slow
 def test_same_index_gives_the_same_bytes():
     spec = from_mapping(SheetDemosJob, TINY)
-    world = make_context(spec)
+    worlds = make_context(spec)
     try:
-        first = make_item(spec, 0, world)
-        again = make_item(spec, 0, world)
+        first = make_item(spec, 0, worlds)
+        again = make_item(spec, 0, worlds)
     finally:
-        world.close()
+        for world in worlds.values():
+            world.close()
     assert first == again
     with np.load(io.BytesIO(first["demo.npz"]), allow_pickle=False) as z:
         assert z["initial_image"].shape == (192, 256) and z["frames"].shape[1:] == (192, 256)
