@@ -33,7 +33,7 @@ class SafeBOSettings:
     ``lengthscale_m`` is b (the seed: 7.07 mm); ``signal_std`` the prior std of J in degrees;
     ``noise_std`` the observation noise sigma_w (the seed: 0.05)."""
 
-    beta: float = 3.0
+    beta: float = 2.0
     lengthscale_m: float = 0.00707
     signal_std: float = 30.0
     noise_std: float = 0.05
