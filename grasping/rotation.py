@@ -5,9 +5,12 @@ end in the side image, ``z`` down from its top edge): the object is set up stand
 gripper (:class:`sim.rotation_task.RotationScene`), the side camera measures the object's
 extent, the gripper grasps at ``a``, loosens and stops (one camera frame, ``latency_s``, after)
 the side image shows a rotation above ``onset_deg``; once it has settled the rotation angle
-``theta`` is measured from the side image and ``J = 90 - |90 - theta|`` (eq. 11) is returned. An
-object whose silhouette no longer comes within 25 pixels (about 25 mm) of the grasp point has dropped out of the grasp: ``J = 0``
-("no rotation, which indicates falling down").
+``theta`` is measured from the side image and ``J = 90 - |90 - theta|`` (eq. 11) is returned. When
+the side images show the object sliding against the pinch (the pinched object point, carried
+with the silhouette, has moved more than ``slip_stop_m`` away from the pinch) the gripper closes
+again at once and the trial goes on from there (``caught``). An object whose silhouette no
+longer comes within 15 mm of the grasp point has dropped out of the grasp: ``J = 0`` ("no
+rotation, which indicates falling down").
 
 Everything the optimiser sees comes from side images; the simulator's ground truth is read only
 to count falls and to report the true angle next to the measured one.
@@ -115,7 +118,7 @@ def _held(view, grip_uv, radius_px: float) -> bool:
 
 
 def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, latency_s: float | None = None,
-                   slip_stop_m: float = 0.003, config: RotationConfig = RotationConfig(), scene: RotationScene | None = None) -> RotationTrial:
+                   slip_stop_m: float = 0.005, config: RotationConfig = RotationConfig(), scene: RotationScene | None = None) -> RotationTrial:
     """Set up, grasp at ``a`` (m), loosen until the rotation starts, hold the force, let it settle,
     tighten again and measure (see the module docstring). ``latency_s``: how long the stop command
     takes to reach the actuator (default one camera frame, ``1 / config.camera_rate_hz``).
