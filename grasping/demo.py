@@ -1,7 +1,7 @@
 """``graspchain demo``: the whole chain on the shipped models, from one rendered image to physics.
 
-1. **Scene.** A seeded table scene with one bottle (``bottle-a``) and one sheet
-   (``pattern-sheet``), rendered by a RealSense-D435-like camera with its depth noise; the
+1. **Scene.** A seeded table scene with one bottle (``bottle-d``, unseen in training) and one
+   boxed sheet (``pillbox``), rendered by a RealSense-D435-like camera with its depth noise; the
    image is written as ``rgb.png``, ``depth.png`` and ``camera.json`` (BOP keys).
 2. **Perception and plans** (exactly what ``graspchain infer`` does): the objects, the
    bottle's geometry and its ``grasp`` (global BO model, seed 001) and ``impedance`` (GMM
@@ -41,12 +41,14 @@ from sim.scene import CameraRanges, ObjectGroup, SceneConfig, build_scene, sampl
 from sim.world import World
 
 DEMO_BOTTLE = "bottle-d"
-DEMO_SHEET = "pattern-sheet"
+DEMO_SHEET = "pillbox"
 DEMO_SCENE = SceneConfig(objects=(ObjectGroup(DEMO_BOTTLE, (1, 1)), ObjectGroup(DEMO_SHEET, (1, 1))),
                          min_objects=2, max_objects=2, sheet_at_edge=1.0, area_m=(0.35, 0.25))
 DEMO_CAMERA = CameraRanges(presets=("realsense-d435",), distance_m=(0.95, 0.95), elevation_deg=(55.0, 55.0),
                            azimuth_deg=(0.0, 0.0), roll_deg=(0.0, 0.0), target_jitter_m=0.0)
 PARTS = ("pour", "impedance", "sheet")
+DEFAULT_SEED = 4
+"""A scene seed where every part succeeds (docs/scale.md gives the outcomes over seeds 0-5)."""
 
 
 @dataclass
@@ -60,7 +62,7 @@ class RenderedScene:
     preset: str
 
 
-def render_demo_scene(seed: int = 3, noise: bool = True) -> RenderedScene:
+def render_demo_scene(seed: int = DEFAULT_SEED, noise: bool = True) -> RenderedScene:
     """Build the demo scene from ``seed`` and render it; the caller owns (and closes) the world."""
     rng = np.random.default_rng([seed])
     world = World(seed=seed)
@@ -200,7 +202,7 @@ def sheet_part(seed: int) -> dict:
 
 
 # -- the run --------------------------------------------------------------------------------------------
-def run_demo(out: str | Path, seed: int = 3, parts=PARTS, liquid_rate_kgps: float = 0.02,
+def run_demo(out: str | Path, seed: int = DEFAULT_SEED, parts=PARTS, liquid_rate_kgps: float = 0.02,
              log: Callable[[str], None] | None = None) -> dict:
     """Run the demo (module doc) and write its files into ``out``; returns ``result.json``'s content."""
     unknown = [p for p in parts if p not in PARTS]

@@ -1,4 +1,4 @@
-"""``graspchain demo [--out demo-out] [--seed 3] [--parts pour,impedance,sheet] [--json]``: the
+"""``graspchain demo [--out demo-out] [--seed 4] [--parts pour,impedance,sheet] [--json]``: the
 whole chain on the shipped models (see :mod:`grasping.demo`)."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import sys
 def register(top, groups) -> None:
     parser = top.add_parser("demo", help="the whole chain on the shipped models: render, perceive, plan, act")
     parser.add_argument("--out", default="demo-out", help="output folder (default demo-out/)")
-    parser.add_argument("--seed", type=int, default=3, help="scene seed (default 3)")
+    parser.add_argument("--seed", type=int, default=4, help="scene seed (default 4)")
     parser.add_argument("--parts", default="pour,impedance,sheet",
                         help="comma-separated parts to execute (default pour,impedance,sheet)")
     parser.add_argument("--liquid-rate", type=float, default=0.02,

@@ -24,7 +24,7 @@ def test_demo_runs_the_whole_chain(tmp_path):
     from grasping.cli.demo import table
     from grasping.demo import run_demo
 
-    result = run_demo(tmp_path / "out", seed=3)
+    result = run_demo(tmp_path / "out")
     out = tmp_path / "out"
     for name in ("rgb.png", "depth.png", "camera.json", "overlay.png", "result.json", "trace.png"):
         assert (out / name).stat().st_size > 0, name
@@ -42,7 +42,7 @@ def test_demo_runs_the_whole_chain(tmp_path):
     assert isinstance(ach["sheet"]["stand_up"]["success"], bool)
     assert set(saved["timings_s"]) >= {"scene_s", "perceive_and_plan_s", "pour_s", "impedance_s", "sheet_s", "total_s"}
     text = table(result)
-    assert "bottle-d" in text and "pattern-sheet" in text and "wall time" in text
+    assert "bottle-d" in text and "pillbox" in text and "wall time" in text
 
 
 def test_demo_rejects_unknown_parts(tmp_path):
