@@ -15,7 +15,7 @@ import json
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text, ensure_writable_dir, read_json
@@ -30,6 +30,7 @@ class Row:
     path: tuple
     unit: str = ""
     scale: float = 1.0
+    reduce: Callable[[Any], Any] | None = None   # applied to the looked-up value (e.g. a list of runs)
 
 
 TITLES = {
@@ -80,6 +81,33 @@ def _stability() -> list[Row]:
     return rows
 
 
+def _ratio(cell: Any) -> Any:
+    if isinstance(cell, dict) and "successes" in cell and "trials" in cell:
+        return f"{cell['successes']}/{cell['trials']}"
+    return None
+
+
+def _sheet() -> list[Row]:
+    """Seed 003: Table II (stand-up per object), Table IV (safe BO per pocket), Table V."""
+    rows = []
+    for name, pub in (("ptp-sheet", "3/3"), ("painted-sheet-1", "3/3"), ("painted-sheet-2", "3/3"),
+                      ("painted-sheet-3", "3/3"), ("painted-sheet-4", "3/3"), ("half-sheet", "3/3"),
+                      ("pattern-sheet", "3/3"), ("pillbox", "3/3"), ("ptp-sheet-2", "3/3"), ("business-card", "1/3")):
+        rows.append(Row(f"Table II {name}: initial grasp + stand-up", pub, ("table2", "objects", name), reduce=_ratio))
+    seed_trials = {"1": "2, 6, 2", "2": "6, 6, 7", "3": "1, 1, 1", "4": "2, 2, 2", "5": "4, 6, 8", "6": "3, 2, 2"}
+    for pocket, pub in seed_trials.items():
+        rows.append(Row(f"Table IV pocket {pocket}: trials per run to |J - 90| < 5", pub, ("table4", "pockets", pocket),
+                        reduce=lambda runs: ", ".join(str(r["trials"]) + ("" if r["success"] else " (not reached)")
+                                                      for r in runs)))
+        rows.append(Row(f"Table IV pocket {pocket}: falls", "0", ("table4", "pockets", pocket),
+                        reduce=lambda runs: sum(r["falls"] for r in runs)))
+    for name, pub in (("pattern-sheet", "3/3"), ("pillbox", "3/3"), ("ptp-sheet-2", "3/3"), ("business-card", "1/3")):
+        rows.append(Row(f"Table V {name}: combined manipulation", pub, ("table5", "objects", name), reduce=_ratio))
+    rows.append(Row("every-frame baseline (ours: ptp + the four test objects)", "—", ("baseline", "success"),
+                    "%", 100.0))
+    return rows
+
+
 COMPARISONS: dict[str, list[Row]] = {
     "foundation": [
         Row("render 640x480 (median)", "about 85 ms (our notes)", ("render_ms_640x480_median",), "ms"),
@@ -100,6 +128,7 @@ COMPARISONS: dict[str, list[Row]] = {
         Row("in-process latency, CPU median", "<= 250 ms (target)", ("latency_in_process_ms", "cpu_median"), "ms"),
     ],
     "stability": _stability(),
+    "sheet": _sheet(),
     "reactive": _table41() + [
         Row("Fig. 4.7: iteration at which BO first beats the manual grid", "within 10 (target)",
             ("fig47", "bo_first_beats_grid_at_iteration")),
@@ -200,7 +229,13 @@ def build(runs: str | Path, out: str | Path, packages: dict[str, str]) -> dict[s
             md += ["| figure | seed (published) or target | ours |", "|---|---|---|"]
             body.append("<table><tr><th>figure</th><th>seed (published) or target</th><th>ours</th></tr>")
             for r in rows:
-                ours = _fmt(_lookup(d, r.path), r.scale) + (f" {r.unit}" if r.unit and _lookup(d, r.path) is not None else "")
+                value = _lookup(d, r.path)
+                if r.reduce is not None and value is not None:
+                    try:
+                        value = r.reduce(value)
+                    except (KeyError, TypeError, ValueError):
+                        value = None
+                ours = _fmt(value, r.scale) + (f" {r.unit}" if r.unit and value is not None else "")
                 md.append(f"| {r.label} | {r.seed} | {ours} |")
                 body.append(f"<tr><td>{html.escape(r.label)}</td><td>{html.escape(r.seed)}</td>"
                             f"<td>{html.escape(ours)}</td></tr>")

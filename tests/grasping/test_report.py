@@ -13,15 +13,20 @@ def test_report_from_a_small_run_folder(tmp_path, monkeypatch):
     (runs / "foundation.json").write_text(json.dumps({
         "render_ms_640x480_median": 91.5, "settle_max_speed_mps": 1e-5, "seed": 7,
         "depth_noise": [{"camera": "a", "distance_m": 0.5, "measured_std_mm": 0.9}]}))
-    (runs / "custom.json").write_text(json.dumps({"success_rate": 0.96, "plots": ["custom-trace.png"]}))
+    (runs / "custom.json").write_text(json.dumps({"success_rate": 0.96, "plots": ["custom-trace.png"],
+                                                  "runs": [{"trials": 2}, {"trials": 5}]}))
     import cv2
 
     cv2.imwrite(str(runs / "custom-trace.png"), np.zeros((4, 4, 3), np.uint8))
-    monkeypatch.setitem(COMPARISONS, "custom", [Row("success", "88 %", ("success_rate",), "", 100.0)])
+    monkeypatch.setitem(COMPARISONS, "custom", [
+        Row("success", "88 %", ("success_rate",), "", 100.0),
+        Row("trials per run", "2, 6", ("runs",), reduce=lambda runs: ", ".join(str(r["trials"]) for r in runs)),
+        Row("missing figure", "1", ("nothing", "here"))])
     paths = build(runs, tmp_path / "report", {"graspchain": "0.1.0"})
     md = paths["markdown"].read_text()
     assert "| render 640x480 (median) | about 85 ms (our notes) | 91.5 ms |" in md
     assert "| success | 88 % | 96 |" in md
+    assert "| trials per run | 2, 6 | 2, 5 |" in md and "| missing figure | 1 | — |" in md
     assert "img/custom-trace.png" in md and (tmp_path / "report/img/custom-trace.png").is_file()
     assert "measured_std_mm" in md and "graspchain 0.1.0" in md and '"foundation": 7' not in md
     assert "foundation: 7" in md
