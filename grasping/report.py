@@ -87,6 +87,31 @@ def _ratio(cell: Any) -> Any:
     return None
 
 
+def _bottle() -> list[Row]:
+    """Seed 001: BO vs grid on bottle A, the peers, the validation of the models (Figs. 4-5)."""
+    eff, val = ("efficiency", "methods"), ("validation",)
+    rows = [Row("BO on bottle A: successful trials within 80 (mean over seeds)", "26.25 %",
+                eff + ("ours", "success_share_mean"), "%", 100.0),
+            Row("375-point grid on bottle A: successful samples", "2.4 %", eff + ("grid375", "success_share_mean"),
+                "%", 100.0)]
+    for peer in ("botorch", "skopt", "random"):
+        rows.append(Row(f"peer {peer} on bottle A: successful trials within 80 (ours only)", "—",
+                        eff + (peer, "success_share_mean"), "%", 100.0))
+    rows.append(Row("BO: first full-task success, mean trial", "—", eff + ("ours", "first_success_mean")))
+    rows.append(Row("global model, unseen bottles D, E and the juice box together", "88 % (target >= 95 %)",
+                    val + ("global_unseen_success_rate",), "%", 100.0))
+    for b in ("bottle-d", "bottle-e", "juice-box", "bottle-a", "bottle-b", "bottle-c"):
+        rows.append(Row(f"global model validation, {b}", "—", val + (f"global-{b}", "success_rate"), "%", 100.0))
+    for b in ("bottle-a", "bottle-b", "bottle-c"):
+        rows.append(Row(f"individual model validation, {b}", "—", val + (f"individual-{b}", "success_rate"), "%", 100.0))
+    rows.append(Row("fine-tuned on bottle D (20 trials)", "76 % (88 % before)", val + ("finetuned-bottle-d", "success_rate"),
+                    "%", 100.0))
+    rows.append(Row("grid optimum 1 on bottle A", "one grid optimum 32-36 % below the BO optimum",
+                    val + ("grid1-bottle-a", "success_rate"), "%", 100.0))
+    rows.append(Row("grid optimum 2 on bottle A", "—", val + ("grid2-bottle-a", "success_rate"), "%", 100.0))
+    return rows
+
+
 def _sheet() -> list[Row]:
     """Seed 003: Table II (stand-up per object), Table IV (safe BO per pocket), Table V."""
     rows = []
@@ -127,6 +152,7 @@ COMPARISONS: dict[str, list[Row]] = {
         Row("sheet yaw error, median", "<= 2 deg (target)", ("errors", "sheet_yaw_deg", "ours", "median"), "deg"),
         Row("in-process latency, CPU median", "<= 250 ms (target)", ("latency_in_process_ms", "cpu_median"), "ms"),
     ],
+    "bottle": _bottle(),
     "stability": _stability(),
     "sheet": _sheet(),
     "reactive": _table41() + [
