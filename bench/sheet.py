@@ -186,6 +186,7 @@ def main(argv=None) -> int:
                          "runs": len(trials), "median_trials": float(np.median(trials))}
         if args.plot:
             plot_bo(t4, Path(args.plot))
+            out["plots"] = [args.plot]
     if "table5" in parts:
         t5 = combined_table(models, TEST_OBJECTS, args.combined_trials, seed=args.seed)
         out["table5"] = {"objects": t5, "success": sum(v["successes"] for v in t5.values())
