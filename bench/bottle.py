@@ -238,24 +238,27 @@ def _run_method(method: str, bottle: str, seed: int, n: int) -> list[dict]:
     return _peer_log(method, bottle, n, lambda xs, ys, i: _snap(domain, base(xs, ys, i)), seed)
 
 
-def bench_efficiency(peers: list[str], n: int, seeds: list[int], workers: int, bottle: str = "bottle-a") -> dict:
+def _method_task(_ctx, task: tuple) -> list[dict]:
+    method, bottle, seed, n = task
+    return _run_method(method, bottle, seed, n)
+
+
+def bench_efficiency(peers: list[str], n: int, seeds: list[int], workers: int, bottle: str = "bottle-a",
+                     backend: str = "local", address: str | None = None) -> dict:
     """Ours and every peer on ``bottle`` for every seed (the same episode seeds per trial
-    index), run side by side in ``workers`` processes; per method the first full-task success
-    and the share of successful trials within ``n``, per seed and over the seeds. A run that
-    never succeeds counts as first success ``n + 1`` in the mean."""
-    from concurrent.futures import ProcessPoolExecutor
+    index), run side by side on ``workers`` local processes or on Ray (each method x seed is one
+    task; the tasks write their resumable logs under ``runs/pour/bench``, so with Ray they need
+    a local instance or a shared filesystem); per method the first full-task success and the
+    share of successful trials within ``n``, per seed and over the seeds. A run that never
+    succeeds counts as first success ``n + 1`` in the mean."""
+    from grasping.parallel import imap_unordered
 
     methods = ["ours"] + peers
-    tasks = [(m, s) for s in seeds for m in methods]
+    tasks = [(m, bottle, s, n) for s in seeds for m in methods]
     results: dict = {}
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            futs = {pool.submit(_run_method, m, bottle, s, n): (m, s) for m, s in tasks}
-            for f, key in futs.items():
-                results[key] = f.result()
-    else:
-        for m, s in tasks:
-            results[(m, s)] = _run_method(m, bottle, s, n)
+    for (m, _, s, _), trials in imap_unordered(_method_task, tasks, workers=workers, backend=backend,
+                                                address=address):
+        results[(m, s)] = trials
     out: dict = {"bottle": bottle, "seeds": seeds, "trials": n, "methods": {}}
     for m in methods:
         rows = {str(s): _efficiency_row(results[(m, s)], n) for s in seeds}
@@ -468,6 +471,9 @@ def main(argv=None) -> int:
     ap.add_argument("--trials", type=int, default=80)
     ap.add_argument("--seeds", default="0,1,2", help="job seeds of the efficiency runs (default 0,1,2)")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="run the efficiency runs (method x seed) on local processes or on Ray")
+    ap.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     parts = set(args.parts.split(","))
@@ -481,7 +487,8 @@ def main(argv=None) -> int:
         out["acquisition"] = bench_acquisition()
     if "efficiency" in parts:
         out["efficiency"] = bench_efficiency([p for p in args.peers.split(",") if p], args.trials,
-                                             [int(v) for v in args.seeds.split(",")], args.workers)
+                                             [int(v) for v in args.seeds.split(",")], args.workers,
+                                             backend=args.backend, address=args.address)
         atomic_write_json(CACHE / "efficiency.json", out["efficiency"])
     if "modes" in parts:
         out["modes"] = bench_modes()

@@ -113,15 +113,19 @@ def _infer_in_process(folder: Path) -> dict:
 
 
 def pour_trial_seconds(n: int = 2) -> dict:
-    """Wall time of one seed-001 episode (scene, render, perception, physics trial) in process."""
+    """Wall time of one seed-001 episode (scene, render, perception, physics trial) in process,
+    with the global model's validated theta for bottle D: the whole task runs (the longest
+    episodes; an early failure costs about a second of simulation)."""
     from grasping.pour import Episode, run_episode
 
-    times = []
+    times, stages = [], []
     for seed in range(n):
         t0 = time.perf_counter()
-        run_episode(Episode("bottle-a", (0.0, 0.0), seed=seed, theta=(3.0, 2.4, 4.7, 0.0)))
+        rec = run_episode(Episode("bottle-d", (0.0, 0.0), seed=seed, theta=(2.0, 5.5, 3.9, -0.01)))
         times.append(time.perf_counter() - t0)
-    return {"pour_episode_seconds_mean": round(sum(times) / n, 2), "pour_episodes_timed": n}
+        stages.append(rec["stage"])
+    return {"pour_episode_seconds_mean": round(sum(times) / n, 2), "pour_episodes_timed": n,
+            "pour_episode_stages": stages}
 
 
 def projection(scenes_per_s_per_machine: float | None, trial_seconds: float | None) -> dict:
@@ -142,7 +146,7 @@ def projection(scenes_per_s_per_machine: float | None, trial_seconds: float | No
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenes", type=int, default=30)
+    parser.add_argument("--scenes", type=int, default=40)
     parser.add_argument("--trial-seconds", type=float, default=None,
                         help="measured seconds per pour trial (from bench/bottle.py) for the projection")
     parser.add_argument("--json", action="store_true")
