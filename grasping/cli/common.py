@@ -22,6 +22,14 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object with the figures on stdout")
 
 
+def add_backend_options(parser: argparse.ArgumentParser, tasks: str = "trials") -> None:
+    """``--workers``, ``--backend local|ray`` and ``--address`` (see :mod:`grasping.parallel`)."""
+    parser.add_argument("--workers", type=int, default=1, help=f"worker processes for the {tasks} (default 1)")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help=f"run the {tasks} on local processes (default) or on Ray")
+    parser.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
+
+
 def add_config_options(parser: argparse.ArgumentParser, cls: type, prefix: str = "") -> None:
     """Add ``--field-name`` options for the scalar fields of config dataclass ``cls``.
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from grasping.cli.common import add_backend_options
+
 
 def register(top, groups) -> None:
     parser = top.add_parser("dataset", help="generate datasets from job specs")
@@ -12,11 +14,8 @@ def register(top, groups) -> None:
     gen = sub.add_parser("generate", help="run a dataset job (resumable)")
     gen.add_argument("spec", help="job spec (TOML), e.g. datasets/tabletop-small.toml")
     gen.add_argument("--out", required=True, help="output folder (empty, new, or this job's for --resume)")
-    gen.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_backend_options(gen, "items")
     gen.add_argument("--resume", action="store_true", help="continue an interrupted job in --out")
-    gen.add_argument("--backend", choices=("local", "ray"), default="local",
-                     help="worker processes (default) or Ray tasks (pip install 'graspchain[ray]')")
-    gen.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
     gen.add_argument("--no-progress", action="store_true", help="no progress bar")
     gen.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     gen.set_defaults(func=_generate)

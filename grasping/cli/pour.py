@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-DEFAULT_MODEL = "trained/global-bo.npz"
+from grasping.cli.common import add_backend_options
+
+DEFAULT_MODEL = str(Path(__file__).resolve().parents[2] / "trained" / "global-bo.npz")
 RUNS = Path("runs/pour")
 
 
@@ -21,10 +23,7 @@ def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--seed", type=int, default=0, help="job seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     if workers:
-        p.add_argument("--workers", type=int, default=1, help="worker processes for the trials (default 1)")
-        p.add_argument("--backend", choices=("local", "ray"), default="local",
-                       help="run the trials on local processes (default) or on Ray")
-        p.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
+        add_backend_options(p, "trials")
 
 
 def register(top, groups) -> None:
@@ -42,21 +41,21 @@ def register(top, groups) -> None:
     gl.add_argument("--from", dest="bottles", nargs="+", default=None, metavar="BOTTLE",
                     help="bottles whose default run logs (runs/pour/bo-BOTTLE-sSEED.jsonl) to pool")
     gl.add_argument("--logs", nargs="+", default=None, help="run logs to pool (instead of --from)")
-    gl.add_argument("--out", default=DEFAULT_MODEL, help=f"model file (default {DEFAULT_MODEL})")
+    gl.add_argument("--out", default=DEFAULT_MODEL, help=f"model file (default trained/global-bo.npz)")
     gl.add_argument("--no-choices", action="store_true",
                     help="do not precompute the per-radius choices (infer then computes each, about 6 s)")
     _common(gl)
     gl.set_defaults(func=_train_global)
 
     ch = groups["train"].add_parser("choices", help="precompute a global model's choice per perceived radius step")
-    ch.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default {DEFAULT_MODEL})")
+    ch.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default trained/global-bo.npz)")
     ch.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     ch.set_defaults(func=_train_choices)
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
     ft.add_argument("--bottle", required=True)
     ft.add_argument("--trials", type=int, default=20, help="BO iterations (default 20)")
-    ft.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default {DEFAULT_MODEL})")
+    ft.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default trained/global-bo.npz)")
     ft.add_argument("--log", default=None, help="trial log (default runs/pour/finetune-BOTTLE-sSEED.jsonl)")
     ft.add_argument("--resume", action="store_true")
     _common(ft)
@@ -65,7 +64,7 @@ def register(top, groups) -> None:
     ev = groups["eval"].add_parser("bottle", help="seed-001 validation: 5 positions x 5 repetitions")
     ev.add_argument("--bottle", required=True)
     ev.add_argument("--model", default=None,
-                    help=f"global model .npz (default {DEFAULT_MODEL}) or a run log .jsonl (its predicted optimum)")
+                    help=f"global model .npz (default trained/global-bo.npz) or a run log .jsonl (its predicted optimum)")
     ev.add_argument("--theta", type=float, nargs=4, default=None, metavar=("THUMB", "INDEX", "MRL", "DH"),
                     help="a fixed theta instead of a model (rad, rad, rad, m)")
     ev.add_argument("--repetitions", type=int, default=5, help="repetitions per position (default 5)")

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from grasping.cli.common import add_json_flag, emit_json
+from grasping.cli.common import add_backend_options, add_json_flag, emit_json
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 
@@ -33,10 +33,7 @@ def register(top, groups) -> None:
     ev.add_argument("--route", default="pick-place", choices=("train", "pick-place", "shake"))
     ev.add_argument("--trials", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="selects the block of trial seeds")
-    ev.add_argument("--workers", type=int, default=1, help="worker processes for the trials (default 1)")
-    ev.add_argument("--backend", choices=("local", "ray"), default="local",
-                    help="run the trials on local processes (default) or on Ray")
-    ev.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
+    add_backend_options(ev, "trials")
     add_json_flag(ev)
     ev.set_defaults(func=_eval)
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from grasping.cli.common import add_backend_options
+
 
 def register(top, groups) -> None:
     from grasping.cli.common import add_json_flag
@@ -52,10 +54,7 @@ def register(top, groups) -> None:
     ad.add_argument("--rate-gps", type=float, default=5.0, help="weight added per second, g/s (default 5)")
     ad.add_argument("--seed", type=int, default=0, help="seed of the grasp configurations")
     ad.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ad.add_argument("--workers", type=int, default=1, help="worker processes for the runs (default 1)")
-    ad.add_argument("--backend", choices=("local", "ray"), default="local",
-                    help="run the runs on local processes (default) or on Ray")
-    ad.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")
+    add_backend_options(ad, "runs")
     add_json_flag(ad)
     ad.set_defaults(func=_adaptation)
 
