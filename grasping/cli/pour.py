@@ -41,21 +41,21 @@ def register(top, groups) -> None:
     gl.add_argument("--from", dest="bottles", nargs="+", default=None, metavar="BOTTLE",
                     help="bottles whose default run logs (runs/pour/bo-BOTTLE-sSEED.jsonl) to pool")
     gl.add_argument("--logs", nargs="+", default=None, help="run logs to pool (instead of --from)")
-    gl.add_argument("--out", default=DEFAULT_MODEL, help=f"model file (default trained/global-bo.npz)")
+    gl.add_argument("--out", default=DEFAULT_MODEL, help="model file (default trained/global-bo.npz)")
     gl.add_argument("--no-choices", action="store_true",
                     help="do not precompute the per-radius choices (infer then computes each, about 6 s)")
     _common(gl)
     gl.set_defaults(func=_train_global)
 
     ch = groups["train"].add_parser("choices", help="precompute a global model's choice per perceived radius step")
-    ch.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default trained/global-bo.npz)")
+    ch.add_argument("--model", default=DEFAULT_MODEL, help="global model (default trained/global-bo.npz)")
     ch.add_argument("--json", action="store_true", help="print one JSON object with the figures")
     ch.set_defaults(func=_train_choices)
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
     ft.add_argument("--bottle", required=True)
     ft.add_argument("--trials", type=int, default=20, help="BO iterations (default 20)")
-    ft.add_argument("--model", default=DEFAULT_MODEL, help=f"global model (default trained/global-bo.npz)")
+    ft.add_argument("--model", default=DEFAULT_MODEL, help="global model (default trained/global-bo.npz)")
     ft.add_argument("--log", default=None, help="trial log (default runs/pour/finetune-BOTTLE-sSEED.jsonl)")
     ft.add_argument("--resume", action="store_true")
     _common(ft)
@@ -64,7 +64,7 @@ def register(top, groups) -> None:
     ev = groups["eval"].add_parser("bottle", help="seed-001 validation: 5 positions x 5 repetitions")
     ev.add_argument("--bottle", required=True)
     ev.add_argument("--model", default=None,
-                    help=f"global model .npz (default trained/global-bo.npz) or a run log .jsonl (its predicted optimum)")
+                    help="global model .npz (default trained/global-bo.npz) or a run log .jsonl (its predicted optimum)")
     ev.add_argument("--theta", type=float, nargs=4, default=None, metavar=("THUMB", "INDEX", "MRL", "DH"),
                     help="a fixed theta instead of a model (rad, rad, rad, m)")
     ev.add_argument("--repetitions", type=int, default=5, help="repetitions per position (default 5)")
