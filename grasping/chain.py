@@ -59,8 +59,8 @@ def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_m
     and returned). Model files are loaded (and checked) first: a missing or corrupt one raises
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
-    from grasping.impedance_plan import DEFAULT_MODEL, _load
-    from grasping.pour import _load_model
+    from grasping.impedance_plan import DEFAULT_MODEL, load_pipeline
+    from grasping.pour import load_global_model
 
     sheets = [o for o in result.get("objects", []) if o.get("class") == "sheet"]
     if sheets and sheet_back_image is not None:
@@ -72,8 +72,8 @@ def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_m
     bottles = [o for o in result.get("objects", []) if o.get("class") == "bottle"]
     if not bottles:
         return result
-    _load_model(str(global_model))
-    _load(str(stability_model or DEFAULT_MODEL))
+    load_global_model(str(global_model))
+    load_pipeline(str(stability_model or DEFAULT_MODEL))
     for obj in bottles:
         for key, planner in (("grasp", lambda o: bottle_grasp(o, global_model)),
                              ("impedance", lambda o: bottle_impedance(o, stability_model))):

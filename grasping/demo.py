@@ -167,7 +167,7 @@ def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_
 def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 0.2) -> dict:
     """The impedance hand holds the empty bottle at the planned stiffness while liquid is added,
     with and without the GMM's monitoring and adaptation."""
-    from grasping.impedance_plan import DEFAULT_MODEL, _load
+    from grasping.impedance_plan import DEFAULT_MODEL, load_pipeline
     from sim.hands.impedance_grasp import GraspSetup
     from sim.objects import get
 
@@ -179,7 +179,7 @@ def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 
     setup = GraspSetup(DEMO_BOTTLE, float(spec.empty_mass_kg), k, sensor_seed=seed)
     full = float(spec.empty_mass_kg + min(spec.liquid_mass_kg, up_to_kg))
     out = {"planned_stiffness_npm": list(k), "rate_kgps": rate_kgps, "up_to_kg": round(full - spec.empty_mass_kg, 4)}
-    out["adaptive"] = _hold_while_filling(setup, _load(str(DEFAULT_MODEL)), rate_kgps, full, seed=seed)
+    out["adaptive"] = _hold_while_filling(setup, load_pipeline(str(DEFAULT_MODEL)), rate_kgps, full, seed=seed)
     out["fixed"] = _hold_while_filling(setup, None, rate_kgps, full, seed=seed)
     return out
 
@@ -248,7 +248,7 @@ def run_demo(out: str | Path, seed: int = DEFAULT_SEED, parts=PARTS, liquid_rate
     trace = _plot_trace(achieved, folder / "trace.png")
     if trace:
         result["files"]["trace"] = str(trace)
-    atomic_write_json(folder / "result.json", _without_traces(result))
+    atomic_write_json(folder / "result.json", without_traces(result))
     return result
 
 
@@ -274,7 +274,8 @@ def _perceive(rendered: RenderedScene, folder: Path, paths: dict) -> dict:
     return result
 
 
-def _without_traces(result: dict) -> dict:
+def without_traces(result: dict) -> dict:
+    """``result`` without the impedance runs' time series (they go to the trace plot)."""
     out = dict(result)
     imp = result["achieved"].get("impedance")
     if imp and "adaptive" in imp:

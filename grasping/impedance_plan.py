@@ -36,7 +36,8 @@ MIN_HEIGHT_M = 2 * ImpedanceHandConfig().fingertip_radius_m
 
 
 @lru_cache(maxsize=4)
-def _load(path: str) -> StabilityPipeline:
+def load_pipeline(path: str) -> StabilityPipeline:
+    """The stability pipeline at ``path``, loaded (and checked) once per process."""
     return StabilityPipeline.load(path)
 
 
@@ -64,7 +65,7 @@ def plan_impedance(radius_m: float, height_m: float, preshape: Preshape = Presha
     if height_m < MIN_HEIGHT_M:
         raise InputError(f"plan_impedance: height_m {height_m:.4f} m is below the fingertip diameter "
                          f"{MIN_HEIGHT_M:.3f} m: the tripod cannot grasp it")
-    pipe = model if isinstance(model, StabilityPipeline) else _load(str(Path(model).with_suffix(".npz")))
+    pipe = model if isinstance(model, StabilityPipeline) else load_pipeline(str(Path(model).with_suffix(".npz")))
     L = planned_rest_lengths(float(radius_m), preshape, squeeze_m)
     lay = pipe.layout
     L_norm = pipe.features_.normaliser_.transform(L[None, :], lay.l_dims)

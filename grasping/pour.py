@@ -135,7 +135,8 @@ _CHOICES: dict[tuple[str, float], tuple] = {}
 _TABLES: dict[str, dict | None] = {}
 
 
-def _load_model(model_path: str):
+def load_global_model(model_path: str):
+    """The global model at ``model_path``, loaded (and checked) once per process."""
     if model_path not in _MODELS:
         from learning.global_model import GlobalModel
 
@@ -176,7 +177,7 @@ def grasp_block(perceived_bottle: dict, model=None) -> dict:
     if (path, radius) not in _CHOICES:
         table = _choice_table(path)
         _CHOICES[(path, radius)] = (table[radius] if table and radius in table
-                                    else _load_model(path).best_for(radius, kappa=ROBUST_KAPPA))
+                                    else load_global_model(path).best_for(radius, kappa=ROBUST_KAPPA))
     theta, pred, std = _CHOICES[(path, radius)]
     name = "global-bo" if model is None else Path(path).stem
     return {"model": name, "thumb_rad": float(theta[0]), "index_rad": float(theta[1]), "mrl_rad": float(theta[2]),

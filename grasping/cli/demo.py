@@ -22,7 +22,7 @@ def register(top, groups) -> None:
 def _demo(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
-    from grasping.demo import _without_traces, run_demo
+    from grasping.demo import run_demo, without_traces
 
     if not 0.005 <= args.liquid_rate <= 1.0:
         raise InputError(f"--liquid-rate: expected a rate in [0.005, 1] kg/s, got {args.liquid_rate}")
@@ -30,7 +30,7 @@ def _demo(args: argparse.Namespace) -> int:
     result = run_demo(args.out, seed=args.seed, parts=parts, liquid_rate_kgps=args.liquid_rate,
                       log=lambda m: print(m, file=sys.stderr, flush=True))
     if args.json:
-        emit_json(_without_traces(result))
+        emit_json(without_traces(result))
     else:
         print(table(result))
     return 0
