@@ -191,6 +191,21 @@ def _fmt(value: Any, scale: float = 1.0) -> str:
     return str(value)
 
 
+def _is_seed(value: Any) -> bool:
+    ints = value if isinstance(value, list) else [value]
+    return bool(ints) and all(isinstance(v, int) and not isinstance(v, bool) for v in ints)
+
+
+def _seeds(data: dict) -> dict:
+    """The random seeds a benchmark output names (``seed``/``seeds`` holding integers, at the top
+    level or one level down); other values under those keys (e.g. a paper's numbers) are not seeds."""
+    out = {k: data[k] for k in ("seed", "seeds") if _is_seed(data.get(k))}
+    for name, sub in data.items():
+        if isinstance(sub, dict):
+            out.update({f"{name}.{k}": sub[k] for k in ("seed", "seeds") if _is_seed(sub.get(k))})
+    return out
+
+
 def load_runs(runs: str | Path) -> dict[str, dict]:
     folder = Path(runs)
     if not folder.is_dir():
@@ -244,7 +259,8 @@ def build(runs: str | Path, out: str | Path, packages: dict[str, str]) -> dict[s
     out = ensure_writable_dir(out)
     md: list[str] = ["# graspchain reproduction report", ""]
     body: list[str] = ["<h1>graspchain reproduction report</h1>"]
-    seeds = {topic: d[k] for topic, d in data.items() for k in ("seed", "seeds") if k in d}
+    seeds = {(topic if k in ("seed", "seeds") else f"{topic} {k}"): v
+             for topic, d in data.items() for k, v in _seeds(d).items()}
     for topic in sorted(data, key=lambda t: (list(TITLES).index(t) if t in TITLES else 99, t)):
         d = data[topic]
         title = TITLES.get(topic, topic)

@@ -13,9 +13,25 @@ def register(top, groups) -> None:
     parser.set_defaults(func=_report)
 
 
+PACKAGES = ("graspchain", "numpy", "scipy", "pybullet", "opencv-python-headless", "trimesh", "open3d-cpu", "open3d",
+            "scikit-learn", "torch", "tqdm", "matplotlib", "ray", "botorch", "scikit-optimize")
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of graspchain's dependencies and optional extras (metadata only)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            continue
+    return out
+
+
 def _report(args: argparse.Namespace) -> int:
     from grasping.cli.common import emit_json
-    from grasping.dataset.runner import package_versions
     from grasping.report import build
 
     paths = build(args.runs, args.out, package_versions())

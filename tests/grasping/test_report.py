@@ -14,7 +14,8 @@ def test_report_from_a_small_run_folder(tmp_path, monkeypatch):
         "render_ms_640x480_median": 91.5, "settle_max_speed_mps": 1e-5, "seed": 7,
         "depth_noise": [{"camera": "a", "distance_m": 0.5, "measured_std_mm": 0.9}]}))
     (runs / "custom.json").write_text(json.dumps({"success_rate": 0.96, "plots": ["custom-trace.png"],
-                                                  "runs": [{"trials": 2}, {"trials": 5}]}))
+                                                  "runs": [{"trials": 2}, {"trials": 5}],
+                                                  "seed": {"tpr": 0.82}, "efficiency": {"seeds": [0, 1]}}))
     import cv2
 
     cv2.imwrite(str(runs / "custom-trace.png"), np.zeros((4, 4, 3), np.uint8))
@@ -29,7 +30,8 @@ def test_report_from_a_small_run_folder(tmp_path, monkeypatch):
     assert "| trials per run | 2, 6 | 2, 5 |" in md and "| missing figure | 1 | — |" in md
     assert "img/custom-trace.png" in md and (tmp_path / "report/img/custom-trace.png").is_file()
     assert "measured_std_mm" in md and "graspchain 0.1.0" in md and '"foundation": 7' not in md
-    assert "foundation: 7" in md
+    assert "foundation: 7" in md and "custom efficiency.seeds: [0, 1]" in md
+    assert "- custom: " not in md  # a paper's numbers under "seed" are not a random seed
     page = paths["html"].read_text()
     assert page.startswith("<!doctype html>") and "<td>91.5 ms</td>" in page
 
