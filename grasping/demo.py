@@ -131,36 +131,21 @@ def pour_part(bottle: dict, truth: dict, seed: int) -> dict:
 def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_mps: float = 0.002,
                         steady_s: float = 0.3, sample_hz: float = 100.0, seed: int = 0) -> dict:
     from grasping.adaptation import GraspAdaptation
+    from grasping.supported_weight import SteadySlip
     from grasping.tactile_trial import record_trial
     from sim.hands.impedance_grasp import build_grasp
 
     with World(seed=seed) as world:
         grasp = build_grasp(world, setup)
         controller = GraspAdaptation(pipeline) if pipeline is not None else None
-        need = max(1, int(round(steady_s * sample_hz)))
-        slip = {"run": 0, "onset": None}
-
-        def stop(sample: dict) -> bool:
-            if sample["slip_speed"] > slip_mps:
-                slip["onset"] = sample["mass"] if slip["run"] == 0 else slip["onset"]
-                slip["run"] += 1
-            else:
-                slip["run"] = 0
-            return slip["run"] >= need
-
-        duration = (full_kg - setup.mass_kg) / rate_kgps
-        rec = record_trial(world, grasp, duration, sample_hz, controller=controller, mass_rate_kgps=rate_kgps,
-                           stop=stop)
-    mass = rec.arrays["mass"]
-    if rec.lost or slip["run"] >= need:
-        ended = "lost" if rec.lost else "steady-slip"
-        held = slip["onset"] if slip["run"] else (float(mass[-1]) if mass.size else setup.mass_kg)
-    else:
-        ended, held = "filled", float(mass[-1])
-    return {"ended": ended, "liquid_held_kg": round(float(held) - setup.mass_kg, 4),
+        slip = SteadySlip(slip_mps, max(1, int(round(steady_s * sample_hz))))
+        rec = record_trial(world, grasp, (full_kg - setup.mass_kg) / rate_kgps, sample_hz, controller=controller,
+                           mass_rate_kgps=rate_kgps, stop=slip)
+    ended, held = slip.outcome(rec, setup.mass_kg, unbroken="filled")
+    return {"ended": ended, "liquid_held_kg": round(held - setup.mass_kg, 4),
             "final_stiffness_npm": [round(float(v), 1) for v in (rec.arrays["K"][-1] if rec.n else setup.stiffness_npm)],
             "modes": controller.counts if controller is not None else None, "sim_s": round(rec.n / sample_hz, 2),
-            "trace": {"t": rec.arrays["t"].tolist(), "mass_kg": mass.tolist(),
+            "trace": {"t": rec.arrays["t"].tolist(), "mass_kg": rec.arrays["mass"].tolist(),
                       "K_npm": rec.arrays["K"].mean(axis=1).tolist() if rec.n else []}}
 
 

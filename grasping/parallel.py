@@ -143,3 +143,22 @@ def imap_unordered(func: Callable[[Any, Any], Any], args: Iterable, *, workers: 
     if backend == "ray":
         return _ray(func, args, workers, init, init_args, address, max_retries)
     return _local(func, args, workers, init, init_args)
+
+
+def imap_ordered(func: Callable[[Any, Any], Any], args: Iterable, **kwargs) -> Iterator[tuple[Any, Any]]:
+    """:func:`imap_unordered`, but yields ``(arg, result)`` in the order of ``args`` (results
+    that arrive early wait), so what a caller writes from them does not depend on the backend."""
+    args = list(args)
+    done: dict[int, Any] = {}
+    nxt = 0
+    for (i, _), result in imap_unordered(_indexed, [(i, (func, a)) for i, a in enumerate(args)], **kwargs):
+        done[i] = result
+        while nxt in done:
+            yield args[nxt], done.pop(nxt)
+            nxt += 1
+
+
+def _indexed(ctx: Any, task: tuple) -> Any:
+    _, (func, arg) = task
+    return func(ctx, arg)
+

@@ -213,8 +213,8 @@ def run_episode(ep: Episode, config: EpisodeConfig = EpisodeConfig()) -> dict:
     return rec
 
 
-def _episode_task(config: EpisodeConfig, indexed: tuple[int, Episode]) -> dict:
-    return run_episode(indexed[1], config)
+def _episode_task(config: EpisodeConfig, ep: Episode) -> dict:
+    return run_episode(ep, config)
 
 
 def run_episodes(episodes: Sequence[Episode], workers: int = 1, config: EpisodeConfig = EpisodeConfig(),
@@ -224,19 +224,16 @@ def run_episodes(episodes: Sequence[Episode], workers: int = 1, config: EpisodeC
     at ``address`` or a local one; see :mod:`grasping.parallel`). Each result is deterministic
     for its episode and ``progress`` is called in episode order whatever the completion order,
     so logs written from it are the same bytes for any backend and worker count."""
-    from grasping.parallel import imap_unordered
+    from grasping.parallel import imap_ordered
 
     require(workers >= 1, "workers", "a positive integer", workers)
-    out: list[dict | None] = [None] * len(episodes)
-    done = 0
-    for (i, _), rec in imap_unordered(_episode_task, list(enumerate(episodes)), workers=workers, backend=backend,
-                                      address=address, init=_config_context, init_args=(config,)):
-        out[i] = rec
-        while done < len(out) and out[done] is not None:
-            if progress is not None:
-                progress(out[done])
-            done += 1
-    return out  # type: ignore[return-value]
+    out: list[dict] = []
+    for _, rec in imap_ordered(_episode_task, episodes, workers=workers, backend=backend, address=address,
+                               init=_config_context, init_args=(config,)):
+        out.append(rec)
+        if progress is not None:
+            progress(rec)
+    return out
 
 
 def _config_context(config: EpisodeConfig) -> EpisodeConfig:

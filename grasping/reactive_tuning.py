@@ -265,7 +265,7 @@ def evaluate(object_name: str, route: str, trials: int = 10, gains=None, fixed_f
     the fixed-force grasp when ``fixed_force_n`` is given) on ``route``; success rate and the
     count of every outcome. Trials run on ``workers`` local processes or on Ray (see
     :mod:`grasping.parallel`); ``on_trial`` sees them in seed order whatever the backend."""
-    from grasping.parallel import imap_unordered
+    from grasping.parallel import imap_ordered
 
     require(trials >= 1, "trials", "a positive number of trials", trials)
     get_object(object_name), get_route(route)  # fail early on a bad name
@@ -273,16 +273,12 @@ def evaluate(object_name: str, route: str, trials: int = 10, gains=None, fixed_f
     g = None if gains is None else tuple(float(v) for v in np.asarray(gains).ravel())
     tasks = [(object_name, route, EVAL_SEED_BASE + 1000 * seed + i, g, fixed_force_n, control, trial)
              for i in range(trials)]
-    by_seed: dict[int, dict] = {}
     records: list[dict] = []
-    for task, rec in imap_unordered(_eval_trial, tasks, workers=workers, backend=backend, address=address):
-        by_seed[task[2]] = rec
-        while len(records) < trials and tasks[len(records)][2] in by_seed:
-            rec = by_seed[tasks[len(records)][2]]
-            counts[rec["outcome"]] += 1
-            records.append(rec)
-            if on_trial is not None:
-                on_trial(rec)
+    for _, rec in imap_ordered(_eval_trial, tasks, workers=workers, backend=backend, address=address):
+        counts[rec["outcome"]] += 1
+        records.append(rec)
+        if on_trial is not None:
+            on_trial(rec)
     out = {"object": object_name, "route": route, "trials": trials,
            "success_rate": counts["success"] / trials, "counts": counts,
            "max_normal_n": max(r["max_normal_n"] for r in records),

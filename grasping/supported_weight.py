@@ -52,6 +52,38 @@ class WeightTestConfig:
         require(self.margin >= 1, "margin", "a ratio >= 1", self.margin)
 
 
+@dataclass
+class SteadySlip:
+    """Stop rule of a loading run (``record_trial``'s ``stop``): the object's slip speed stays
+    above ``speed_mps`` for ``samples`` consecutive samples; ``onset_mass`` is the mass (kg)
+    when that run of slipping samples began."""
+
+    speed_mps: float
+    samples: int
+    run: int = 0
+    onset_mass: float | None = None
+
+    def __call__(self, sample: dict) -> bool:
+        if sample["slip_speed"] > self.speed_mps:
+            if self.run == 0:
+                self.onset_mass = sample["mass"]
+            self.run += 1
+        else:
+            self.run = 0
+        return self.run >= self.samples
+
+    def outcome(self, record, start_mass_kg: float, unbroken: str) -> tuple[str, float]:
+        """``(how the run ended, the mass held in kg)``: ``"lost"``, ``"steady-slip"`` (held: the
+        mass when the slip began) or ``unbroken`` (the run reached its end; held: the last mass)."""
+        masses = record.arrays["mass"]
+        last = float(masses[-1]) if masses.size else float(start_mass_kg)
+        if record.lost:
+            return "lost", float(self.onset_mass) if self.run else last
+        if self.run >= self.samples:
+            return "steady-slip", float(self.onset_mass)
+        return unbroken, last
+
+
 def run_setup(object_name: str, run: int, config: WeightTestConfig) -> tuple[GraspSetup, int]:
     """The grasp of ``run`` for ``object_name`` at its lightest weight (stiffness still unset)
     and the seed of its tactile noise."""
@@ -80,30 +112,10 @@ def weight_test(world, object_name: str, run: int, pipeline=None, config: Weight
     heaviest = float(max(get(object_name).seed_weights_kg))
     duration = (config.max_mass_factor * heaviest - setup.mass_kg) / config.rate_kgps
     adaptation = GraspAdaptation(pipeline) if pipeline is not None else None
-    need = max(1, int(round(config.steady_slip_s * config.sample_hz)))
-    slip = {"run": 0, "onset_mass": None}
-
-    def stop(sample: dict) -> bool:
-        if sample["slip_speed"] > config.slip_speed_mps:
-            if slip["run"] == 0:
-                slip["onset_mass"] = sample["mass"]
-            slip["run"] += 1
-        else:
-            slip["run"] = 0
-        return slip["run"] >= need
-
+    slip = SteadySlip(config.slip_speed_mps, max(1, int(round(config.steady_slip_s * config.sample_hz))))
     record = record_trial(world, grasp, duration, config.sample_hz, controller=adaptation,
-                          mass_rate_kgps=config.rate_kgps, stop=stop)
-    masses = record.arrays["mass"]
-    if record.lost:
-        ended = "lost"
-        supported = slip["onset_mass"] if slip["run"] else (float(masses[-1]) if masses.size else setup.mass_kg)
-    elif slip["run"] >= need:
-        ended = "steady-slip"
-        supported = slip["onset_mass"]
-    else:
-        ended = "cap"
-        supported = float(masses[-1])
+                          mass_rate_kgps=config.rate_kgps, stop=slip)
+    ended, supported = slip.outcome(record, setup.mass_kg, unbroken="cap")
     return {"object": object_name, "run": run, "adaptation": pipeline is not None, "supported_kg": float(supported),
             "ended": ended, "k_min_npm": k_min, "initial_stiffness_npm": k0,
             "final_stiffness_npm": record.arrays["K"][-1].tolist() if record.n else [k0] * 3,
@@ -137,13 +149,14 @@ def paired_runs(object_name: str, runs: int, model_path: str, config: WeightTest
     the same ``K_min``), on ``workers`` local processes or on Ray (:mod:`grasping.parallel`);
     every run is independent and seeded, so the results do not depend on the backend.
     Returns ``{"without": [...], "with": [...]}`` in run order."""
-    from grasping.parallel import imap_unordered
+    from grasping.parallel import imap_ordered
 
-    done: dict[int, tuple[dict, dict]] = {}
-    for (_, run, _), pair in imap_unordered(_paired_run, [(object_name, r, config) for r in range(runs)],
-                                            workers=workers, backend=backend, address=address,
-                                            init=_pipeline, init_args=(str(model_path),)):
-        done[run] = pair
+    runs_out: dict[str, list[dict]] = {"without": [], "with": []}
+    for (_, run, _), (base, adapted) in imap_ordered(_paired_run, [(object_name, r, config) for r in range(runs)],
+                                                     workers=workers, backend=backend, address=address,
+                                                     init=_pipeline, init_args=(str(model_path),)):
+        runs_out["without"].append(base)
+        runs_out["with"].append(adapted)
         if on_run is not None:
             on_run(run)
-    return {"without": [done[r][0] for r in range(runs)], "with": [done[r][1] for r in range(runs)]}
+    return runs_out

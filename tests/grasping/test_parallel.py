@@ -9,7 +9,7 @@ import pytest
 from graspchain.errors import InputError
 from grasping.dataset.runner import run_job
 from grasping.dataset.spec import load_job
-from grasping.parallel import imap_unordered
+from grasping.parallel import imap_ordered, imap_unordered
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "datasets" / "tabletop-small.toml"
@@ -27,6 +27,12 @@ def test_local_pool_returns_every_result_once():
     for workers in (1, 2):
         out = dict(imap_unordered(_square, range(7), workers=workers, init=_offset, init_args=(10,)))
         assert out == {x: 10 + x * x for x in range(7)}
+
+
+def test_ordered_results_come_in_argument_order():
+    for workers in (1, 2):
+        got = list(imap_ordered(_square, [5, 1, 4, 2, 3], workers=workers, init=_offset, init_args=(1,)))
+        assert got == [(5, 26), (1, 2), (4, 17), (2, 5), (3, 10)]
 
 
 def test_bad_backend_arguments():
