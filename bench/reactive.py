@@ -1,7 +1,7 @@
 """Reactive grasping benchmark (seed 000): Table 4.1, the Fig. 4.7 analogue, traces like Figs.
 4.4–4.6, and the fingertip-sensor cross-check.
 
-    python bench/reactive.py [--trials 10] [--objects ...] [--train] [--skip-table] [--json]
+    python bench/reactive.py [--trials 10] [--objects ...] [--train] [--skip-table] [--workers 2] [--json]
 
 - ``ft``: the contact-point wrench against Bullet's joint force/torque sensor on the fixed
   finger→pad joint: static agreement holding a 660 g box, and the largest disagreement while
@@ -143,7 +143,8 @@ def training(objects, retrain: bool) -> dict:
     return out
 
 
-def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), cache: Path | None = None) -> dict:
+def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), cache: Path | None = None,
+          workers: int = 1) -> dict:
     """Rows of Table 4.1; with ``cache`` every (object, route, controller) cell is kept as JSON
     there and reused, so an interrupted benchmark resumes (delete the folder to recompute)."""
     space = search_space()
@@ -165,7 +166,7 @@ def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), 
                 if hit is not None and hit.exists():
                     cell = json.loads(hit.read_text())
                 else:
-                    res = evaluate(obj, route, trials=trials, **kw)
+                    res = evaluate(obj, route, trials=trials, workers=workers, **kw)
                     cell = {"success_rate": res["success_rate"], "trials": res["trials"], "counts": res["counts"],
                             "max_normal_n": round(res["max_normal_n"], 2), "wall_s": res["wall_s"],
                             "controller": res["controller"]}
@@ -179,18 +180,22 @@ def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), 
 
 
 # -- Fig. 4.7 -----------------------------------------------------------------------------------------
-def fig47(obj: str, img: Path) -> dict:
-    space = search_space()
-    axes = space.domain().axes
+def _grid_cycle(_ctx, task: tuple) -> dict:
+    obj, theta, seed = task
+    rec, _, _ = run_cycle(obj, "train", search_space().gains(theta), seed=seed)
+    return {"theta": [float(v) for v in theta], "gains": rec["gains"], "J": rec["J"], "outcome": rec["outcome"]}
+
+
+def fig47(obj: str, img: Path, workers: int = 1) -> dict:
+    from grasping.parallel import imap_ordered
+
+    axes = search_space().domain().axes
     picks = [a[[len(a) // 6, len(a) // 2, len(a) - 1 - len(a) // 6]] for a in axes]
+    thetas = [np.array([a, b_, c]) for a in picks[0] for b_ in picks[1] for c in picks[2]]
     grid = []
-    for i, a in enumerate(picks[0]):
-        for b_ in picks[1]:
-            for c in picks[2]:
-                theta = np.array([a, b_, c])
-                rec, _, _ = run_cycle(obj, "train", space.gains(theta), seed=900_000 + len(grid))
-                grid.append({"theta": theta.tolist(), "gains": rec["gains"], "J": rec["J"], "outcome": rec["outcome"]})
-                log(f"  grid {len(grid):2d}/27 J {rec['J']:8.1f} {rec['outcome']}")
+    for _, rec in imap_ordered(_grid_cycle, [(obj, th, 900_000 + i) for i, th in enumerate(thetas)], workers=workers):
+        grid.append(rec)
+        log(f"  grid {len(grid):2d}/27 J {rec['J']:8.1f} {rec['outcome']}")
     best = min(grid, key=lambda r: r["J"])
     s = read_training(trained_path(obj, ROOT / "trained").with_suffix(".jsonl"))
     first = next((i + 1 for i, j in enumerate(s["J"]) if j < best["J"]), None)
@@ -200,7 +205,8 @@ def fig47(obj: str, img: Path) -> dict:
             "grid_successes": sum(r["outcome"] == "success" for r in grid),
             "bo_first_beats_grid_at_iteration": first, "bo_best_J": round(min(s["J"]), 2),
             "bo_best_iteration": s["best_iteration"], "bo_running_best_J": [round(v, 2) for v in running],
-            "bo_J": [round(v, 2) for v in s["J"]], "bo_successes": s["outcomes"].count("success")}
+            "bo_J": [round(v, 2) for v in s["J"]], "bo_successes": s["outcomes"].count("success"),
+            "grid": [dict(r, J=round(r["J"], 2)) for r in grid]}
 
 
 def _plot_fig47(s: dict, best: dict, grid: list, path: Path) -> None:
@@ -296,6 +302,7 @@ def main(argv=None) -> int:
     ap.add_argument("--controllers", nargs="+", default=["G_init", "G_opt", "fixed_force"],
                     choices=["G_init", "G_opt", "fixed_force"], help="Table 4.1 columns to compute")
     ap.add_argument("--table-only", action="store_true", help="compute the table cells and stop")
+    ap.add_argument("--workers", type=int, default=1, help="local processes for the table cells and the grid")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     img = Path(args.img)
@@ -304,7 +311,7 @@ def main(argv=None) -> int:
            "seed_table_4_1": SEED_TABLE}
     cache = Path(args.cache) if args.cache else None
     if args.table_only:
-        out["table"] = table(args.objects, args.trials, args.controllers, cache)
+        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers)
         print(json.dumps(out, sort_keys=True))
         return 0
     log("F/T cross-check")
@@ -313,10 +320,10 @@ def main(argv=None) -> int:
     out["training"] = training(args.objects, args.train)
     if not args.skip_table:
         log("Table 4.1")
-        out["table"] = table(args.objects, args.trials, args.controllers, cache)
+        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers)
     if not args.skip_grid and "water-bottle" in args.objects:
         log("Fig. 4.7")
-        out["fig47"] = fig47("water-bottle", img)
+        out["fig47"] = fig47("water-bottle", img, args.workers)
     log("traces")
     out["traces"] = traces(img)
     out["plots"] = [str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)

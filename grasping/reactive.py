@@ -19,7 +19,12 @@ rising above its reference (more tangential load, less squeeze, more torque) clo
 gripper at the full gain; a state falling below it opens the gripper ``epsilon`` times slower.
 
 Reference (section 3.4): over the last ``n`` samples a line is fitted to each state; where the
-magnitude of its slope is below ``kappa`` the reference becomes the window mean. The thesis
+magnitude of its slope is below ``kappa`` the reference becomes the window mean. ``n`` = 42
+samples (0.6 s) spans a full period of every shake the routes use (1.8–2.5 Hz): a window of
+half a period (the first choice, 14 samples at 2.5 Hz) passes the slope test at the crests of
+an oscillating state and moves the reference up to 64 % of the amplitude off its mean (0.96 N
+of ``F_t`` for the bottle); the errors below it then open the gripper step by step, and the
+bottle's shake failures were that slow opening (width +3.5 mm in 1.2 s before the drop). The thesis
 updates only "the states that register disturbance" and not "the states that register
 pressure on the object", so by default the normal-force reference is never updated
 (``update_mask``): it stays at the light initial grasp and its error eases the grasp.
@@ -134,7 +139,7 @@ class ReactiveConfig:
     in the control law in mm). ``kappa`` per state: N/s, N/s, N m/s."""
 
     epsilon: float = 0.2
-    window: int = 14
+    window: int = 42
     kappa: tuple[float, float, float] = (1.5, 1.5, 0.01)
     update_mask: tuple[bool, bool, bool] = (True, False, True)
     penalty: float = 2000.0

@@ -14,14 +14,23 @@ the (logarithmic) box, equally far from every side, as in the seed.
 
 Training (Algorithm 1): iteration 1 runs ``G_init``; every iteration runs one training
 pick-and-place (:func:`sim.tasks.routes.get` ``"train"``, a new seeded perturbation each
-cycle), computes ``J`` (eq. 3.4) and tells the optimiser ``J`` itself (eq. 3.7: ``J`` is the
-GP; a GP on ``log J`` was tried and is risk-seeking: with one noisy trial per gain set, the
-geometric mean of a lucky success, J ≈ 2, and a drop, J ≈ 1700, beats a gain that holds every
-time with J ≈ 190, and the tuned gains then dropped the bottle in the shake test); the
-optimiser (:class:`learning.bo.BayesianOptimizer`, RBF kernel, probability of improvement)
-suggests the next gains. After ``M`` iterations ``G_opt`` is the tried gain set with the
-lowest posterior mean of ``J`` (see :func:`summarise_training`). Every iteration is one JSONL
-line, so a killed training resumes where it stopped.
+cycle), computes ``J`` (eq. 3.4; a failed grasp counts as gone: the penalty ``rho`` applies
+from the moment the cup crushed or the object slipped or dropped, see :func:`trial_cost`) and
+tells the optimiser ``J`` itself (eq. 3.7: ``J`` is the GP; a GP on ``log J`` was tried and is
+risk-seeking: with one noisy trial per gain set, the geometric mean of a lucky success,
+J ≈ 2, and a drop, J ≈ 1700, beats a gain that holds every time with J ≈ 190, and the tuned
+gains then dropped the bottle in the shake test). The optimiser
+(:class:`learning.bo.BayesianOptimizer`, RBF kernel, probability of improvement; see
+:data:`OPTIMISER`) asks ``INITIAL_POINTS - 1`` space-filling points after ``G_init`` (a Latin
+hypercube around the centre: with one observation every unseen point ties and PI took the
+same corner of the box twice), then PI. The GP's lengthscales are bounded below by two grid
+steps: one cycle is a noisy measurement (the same gains held the bottle with J = 1.5 and
+dropped it with J = 1737), and without the bound the GP explained every drop by a spike
+between neighbouring grid points (fitted lengthscales of 0.03 with zero noise), so the
+posterior mean was the single lucky value and PI kept sampling it. After ``M`` iterations
+``G_opt`` is the tried gain set with the lowest posterior mean of ``J`` (see
+:func:`summarise_training`). Every iteration is one JSONL line, so a killed training resumes
+where it stopped.
 """
 
 from __future__ import annotations
@@ -38,7 +47,7 @@ from graspchain.config import require
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text, read_json
 from graspchain.modelfile import load_arrays, save_arrays
-from grasping.reactive import STATE_NAMES, FixedForceController, ReactiveConfig, ReactiveController
+from grasping.reactive import STATE_NAMES, FixedForceController, ReactiveConfig, ReactiveController, cost
 from learning.bo import BayesianOptimizer
 from learning.domain import DiscreteDomain
 from sim.objects.contents import get as get_object
@@ -49,6 +58,19 @@ GAINS_KIND = "reactive-gains"
 GAINS_VERSION = 1
 LOG_FORMAT = "graspchain-reactive-training"
 EVAL_SEED_BASE = 100_000
+INITIAL_POINTS = 4
+"""``G_init`` plus three space-filling points before PI takes over."""
+OPTIMISER = {"acquisition": "pi", "kernel": "rbf", "initial_design": "maximin", "n_initial": INITIAL_POINTS,
+             "min_lengthscale": 0.1}
+"""The optimiser's settings (recorded in every training log's header): ``min_lengthscale`` is
+two grid steps of a 21-point axis, as a fraction of the axis."""
+
+
+def _optimiser(domain: DiscreteDomain, settings: dict, seed: int) -> BayesianOptimizer:
+    return BayesianOptimizer(domain, acquisition=settings["acquisition"], kernel=settings["kernel"],
+                             n_initial=settings.get("n_initial", 0),
+                             initial_design=settings.get("initial_design", "random"),
+                             min_lengthscale=settings.get("min_lengthscale", 0.01), random_state=int(seed))
 
 
 @dataclass(frozen=True)
@@ -95,13 +117,33 @@ def search_space(trial: TrialConfig = TrialConfig(), control: ReactiveConfig = R
     return SearchSpace(upper=tuple(float(step_mm / m) for m in min_registered))
 
 
+def trial_cost(ctrl: ReactiveController, result) -> float | None:
+    """Eq. 3.4 over the reactive part of a finished trial, with every failure counted as the
+    object being gone: besides the samples where the sensors read no grip (``rho`` of the
+    controller), ``rho`` applies at every sample from the moment the physics says the trial
+    failed (``result.failure_time_s``: the cup crushed, the object slid or turned past the slip
+    threshold, or dropped). Without it a gain that crushes the paper cup, or lets the bottle
+    slide 12 mm, costs less than one that holds it (it squeezes for a moment, or not at all,
+    and then tracks), and the optimiser learned to crush and to slip. ``None`` when the
+    controller never reached its reactive phase."""
+    log = ctrl.log
+    if not log["e"]:
+        return None
+    rho = np.asarray(log["rho"], dtype=float)
+    failed = result.failure_time_s
+    if failed is not None:
+        rho = np.where(np.asarray(log["t"]) >= failed, ctrl.config.penalty, rho)
+    c = ctrl.config
+    return cost(np.asarray(log["e"]), log["du"], rho, c.Q, c.R)
+
+
 def run_cycle(object_name: str, route: str, gains, seed: int, control: ReactiveConfig = ReactiveConfig(),
               trial: TrialConfig = TrialConfig()) -> tuple[dict, ReactiveController, object]:
     """One trial of ``gains`` on ``route``; returns ``(record, controller, result)``."""
     ctrl = ReactiveController(gains, control)
     res = run_trial(get_object(object_name), get_route(route), ctrl, seed=seed, config=trial)
     record = res.summary()
-    record["J"] = ctrl.cost() if ctrl.log["e"] else None
+    record["J"] = trial_cost(ctrl, res)
     record["gains"] = [float(g) for g in ctrl.gains]
     return record, ctrl, res
 
@@ -143,7 +185,7 @@ def train(object_name: str, log_path: str | Path, iterations: int = 30, seed: in
     path = Path(log_path)
     space = search_space(trial, control)
     header = {"format": LOG_FORMAT, "object": object_name, "seed": int(seed), "space": space.describe(),
-              "acquisition": "pi", "kernel": "rbf", "objective": "J"}
+              "objective": "J with failure penalty", **OPTIMISER}
     records = _read_log(path)
     if records and resume:  # drop a line cut by a crash before appending to the log
         atomic_write_text(path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in records))
@@ -153,22 +195,22 @@ def train(object_name: str, log_path: str | Path, iterations: int = 30, seed: in
     if records:
         head = records[0]
         if {k: head.get(k) for k in header} != header:
-            raise InputError("training log belongs to another object, seed or search space "
-                             f"(expected {header['object']!r}, seed {seed})", source=str(path))
+            raise InputError("training log belongs to another object, seed, search space or optimiser "
+                             f"setting (expected {header['object']!r}, seed {seed}, {OPTIMISER})", source=str(path))
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("", encoding="utf-8")
         _append(path, header)
         records = [header]
     done = [r for r in records[1:] if r.get("event") == "iteration"]
-    bo = BayesianOptimizer(space.domain(), acquisition="pi", kernel="rbf", n_initial=0, random_state=int(seed))
+    bo = _optimiser(space.domain(), header, seed)
     for r in done:
         bo.tell(r["theta"], r["J"])
     for it in range(len(done), iterations):
         theta = space.centre() if it == 0 else bo.ask()
         record, ctrl, _ = run_cycle(object_name, "train", space.gains(theta), seed * 1000 + it, control, trial)
-        record.update(event="iteration", iteration=it + 1, theta=[float(v) for v in theta],
-                      how="init" if it == 0 else "pi")
+        how = "init" if it == 0 else ("space-filling" if it < header["n_initial"] else header["acquisition"])
+        record.update(event="iteration", iteration=it + 1, theta=[float(v) for v in theta], how=how)
         bo.tell(theta, record["J"])
         _append(path, record)
         done.append(record)
@@ -181,9 +223,9 @@ def summarise_training(header: dict, iterations: list[dict]) -> dict:
     """``G_opt`` is the tried gain set with the lowest GP posterior mean of ``J`` (one
     training cycle per gain set is a noisy measurement: a marginal gain can be lucky once);
     ``best_observed`` is the single lowest ``J``."""
-    bo = BayesianOptimizer(SearchSpace(**{k: (tuple(v) if k == "upper" else v) for k, v in header["space"].items()
-                                          if k in ("upper", "decades", "points")}).domain(),
-                           acquisition="pi", kernel="rbf", n_initial=0, random_state=int(header["seed"]))
+    space = SearchSpace(**{k: (tuple(v) if k == "upper" else v) for k, v in header["space"].items()
+                           if k in ("upper", "decades", "points")})
+    bo = _optimiser(space.domain(), header, header["seed"])
     for r in iterations:
         bo.tell(r["theta"], r["J"])
     mean, _ = bo.predict(np.asarray([r["theta"] for r in iterations]))
@@ -252,8 +294,9 @@ def _eval_trial(_ctx, task: tuple) -> dict:
     if fixed_force_n is not None:
         return run_trial(spec, r, FixedForceController(fixed_force_n), seed=s, config=trial).summary()
     ctrl = ReactiveController(gains, control)
-    rec = run_trial(spec, r, ctrl, seed=s, config=trial).summary()
-    rec["J"] = ctrl.cost() if ctrl.log["e"] else None
+    res = run_trial(spec, r, ctrl, seed=s, config=trial)
+    rec = res.summary()
+    rec["J"] = trial_cost(ctrl, res)
     return rec
 
 

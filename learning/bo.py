@@ -145,13 +145,15 @@ class BayesianOptimizer:
             Latin hypercube of the other ``n_initial - 1`` points, the one of 256 seeded
             candidates whose smallest pairwise distance, centre included, in the unit cube is
             largest; snapped to the grid).
+        min_lengthscale: lower bound of the GP's fitted lengthscales (fractions of the domain
+            width; see :class:`~learning.gp.GaussianProcess`).
     """
 
     def __init__(self, domain: DiscreteDomain, acquisition: str = "ei", kernel: str = "matern52",
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
                  n_initial: int | None = None, random_state: int = 0, xi: float = 0.01,
                  kappa: float = 2.0, noise: float | None = None, n_restarts: int = 3,
-                 n_jobs: int | None = None, initial_design: str = "random"):
+                 n_jobs: int | None = None, initial_design: str = "random", min_lengthscale: float = 0.01):
         if not isinstance(domain, DiscreteDomain):
             raise InputError(f"BayesianOptimizer: expected a DiscreteDomain, got {type(domain).__name__}")
         if prior_mean is not None and not callable(prior_mean):
@@ -170,6 +172,7 @@ class BayesianOptimizer:
         if initial_design not in INITIAL_DESIGNS:
             raise InputError(f"initial_design: expected one of {', '.join(INITIAL_DESIGNS)}, got {initial_design!r}")
         self.initial_design = initial_design
+        self.min_lengthscale = _number_at_least(min_lengthscale, 0.01, "min_lengthscale")
         self._initial_domain = domain
         self._domain = domain
         self._X: list[np.ndarray] = []
@@ -209,7 +212,8 @@ class BayesianOptimizer:
         return {"acquisition": self.acquisition, "kernel": self.kernel, "n_initial": self.n_initial,
                 "random_state": self.random_state, "xi": self.xi, "kappa": self.kappa,
                 "noise": self.noise, "n_restarts": self.n_restarts,
-                "prior_mean": _describe_prior(self.prior_mean), "initial_design": self.initial_design}
+                "prior_mean": _describe_prior(self.prior_mean), "initial_design": self.initial_design,
+                "min_lengthscale": self.min_lengthscale}
 
     # ------------------------------------------------------------------ model
     def fit(self) -> GaussianProcess:
@@ -219,7 +223,8 @@ class BayesianOptimizer:
         if self._gp is None:
             gp = GaussianProcess(self.kernel, bounds=(self._initial_domain.lower, self._initial_domain.upper),
                                  noise_variance=self.noise, n_restarts=self.n_restarts,
-                                 prior_mean=self.prior_mean, random_state=self.random_state)
+                                 prior_mean=self.prior_mean, random_state=self.random_state,
+                                 min_lengthscale=self.min_lengthscale)
             self._gp = gp.fit(self.X, self.y)
         return self._gp
 

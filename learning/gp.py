@@ -105,6 +105,9 @@ class GaussianProcess:
             ``y - prior_mean(X)`` (seed eqs. 3-5).
         random_state: seed of the restart draws.
         chunk_size: rows per block in :meth:`predict`.
+        min_lengthscale: lower bound of the fitted lengthscales (unit-cube units; default 0.01).
+            Raise it to a few grid steps when single noisy evaluations must not be explained
+            by spikes between neighbouring grid points.
 
     Learned state: ``n_features_in_``, ``kernel_``, ``lower_``, ``scale_`` ``(d,)`` (input units),
     ``X_train_`` ``(n, d)``, ``Xn_`` ``(n, d)`` (unit cube), ``y_train_`` ``(n,)``,
@@ -118,7 +121,7 @@ class GaussianProcess:
                  signal_variance: float = 1.0, noise_variance: float | None = None,
                  optimize: bool = True, n_restarts: int = 3, hyperprior: bool = True,
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
-                 random_state: int = 0, chunk_size: int = 4096):
+                 random_state: int = 0, chunk_size: int = 4096, min_lengthscale: float = LENGTHSCALE_BOUNDS[0]):
         self.kernel = kernel
         self.bounds = bounds
         self.lengthscale = lengthscale
@@ -130,6 +133,7 @@ class GaussianProcess:
         self.prior_mean = prior_mean
         self.random_state = random_state
         self.chunk_size = chunk_size
+        self.min_lengthscale = min_lengthscale
 
     # ------------------------------------------------------------------ fitting
     def fit(self, X, y) -> "GaussianProcess":
@@ -162,7 +166,7 @@ class GaussianProcess:
         learn_noise = self.noise_variance is None
         fixed_noise = None if learn_noise else _nonnegative(self.noise_variance, "noise_variance")
         theta0 = self._initial_theta(d, learn_noise)
-        lo, hi = self._theta_bounds(d, learn_noise)
+        lo, hi = self._theta_bounds(d, learn_noise, self._min_lengthscale())
         diffs = np.stack([(Xn[:, None, k] - Xn[None, :, k]) ** 2 for k in range(d)])   # (d, n, n)
         with single_threaded_blas():
             if self.optimize:
@@ -227,9 +231,17 @@ class GaussianProcess:
             parts.append([np.log(0.02)])
         return np.concatenate(parts)
 
+    def _min_lengthscale(self) -> float:
+        v = self.min_lengthscale
+        if not (isinstance(v, (int, float, np.floating)) and LENGTHSCALE_BOUNDS[0] <= v < LENGTHSCALE_BOUNDS[1]):
+            raise InputError(f"min_lengthscale: expected a number in [{LENGTHSCALE_BOUNDS[0]}, "
+                             f"{LENGTHSCALE_BOUNDS[1]}) (unit-cube units), got {v!r}")
+        return float(v)
+
     @staticmethod
-    def _theta_bounds(d: int, learn_noise: bool) -> tuple[np.ndarray, np.ndarray]:
-        lo = [np.log(LENGTHSCALE_BOUNDS[0])] * d + [np.log(SIGNAL_BOUNDS[0])]
+    def _theta_bounds(d: int, learn_noise: bool,
+                      min_lengthscale: float = LENGTHSCALE_BOUNDS[0]) -> tuple[np.ndarray, np.ndarray]:
+        lo = [np.log(min_lengthscale)] * d + [np.log(SIGNAL_BOUNDS[0])]
         hi = [np.log(LENGTHSCALE_BOUNDS[1])] * d + [np.log(SIGNAL_BOUNDS[1])]
         if learn_noise:
             lo.append(np.log(NOISE_BOUNDS[0]))

@@ -278,7 +278,7 @@ def _seed000() -> dict[str, FilledSpec]:
                                          swing_limit_rad=0.5, swing_damping_nms=0.004,
                                          heave_frequency_hz=8.0, heave_damping_ratio=0.6, heave_limit_m=0.006),
                    contact_stiffness_npm=15000.0, contact_damping=150.0, lateral_friction=0.45,
-                   crush_limit_n=14.0, grasp_height_m=0.078,
+                   crush_limit_n=14.0, grasp_height_m=0.075,  # pad top 88 ± 4 mm: under the 95 mm rim
                    notes="seed 000: 310 g paper cup filled with grain (grain shifts, heavily damped); " + chosen),
         FilledSpec(name="water-bottle", container="water-bottle", total_mass_kg=0.60,
                    contents=ContentsSpec(moving_mass_kg=0.22, pivot_height_m=0.12, length_m=0.05,

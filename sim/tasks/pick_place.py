@@ -11,7 +11,8 @@ initial grip force (:func:`plan_force`), the force it should close to before the
 Outcomes come from the physics alone, in this order of precedence:
 
 - ``crushed``: a fragile object (``crush_limit_n``) felt more than its limit as the normal
-  force on one pad (the noise-free contact force averaged over one sensor period);
+  force on one pad (the noise-free contact force averaged over one sensor period) while it was
+  still held (before a drop);
 - ``dropped``: during the carry (lift start → place start) the grasped point fell more than
   ``drop_distance_m`` below the tool centre point, or the object lost contact with both pads for
   ``contact_loss_s``;
@@ -19,6 +20,13 @@ Outcomes come from the physics alone, in this order of precedence:
   lift starts) slid by more than ``slip_threshold_m`` in the gripper frame, or the object
   rotated in the gripper by more than ``slip_threshold_rad`` (largest values during the carry);
 - ``success`` otherwise.
+
+A dropped object leaves the experiment: from the drop on, it no longer collides with the
+gripper, so the route's placing motion cannot land the pads on the fallen object (that used to
+read 80–400 N on one pad, counted a dropped cup as crushed and once blew the simulation up).
+The trial still runs to the end of the route (the controller's cost counts those samples).
+The time of the first failure of each kind is kept (``drop_time_s``, ``slip_time_s``,
+``crush_time_s``).
 """
 
 from __future__ import annotations
@@ -99,12 +107,21 @@ class TrialResult:
     sim_s: float
     wall_s: float
     trace: dict = field(default_factory=dict)
+    slip_time_s: float | None = None
+    crush_time_s: float | None = None
+
+    @property
+    def failure_time_s(self) -> float | None:
+        """When the trial first failed in the way its outcome names (s; ``None`` on success)."""
+        return {"dropped": self.drop_time_s, "slipped": self.slip_time_s,
+                "crushed": self.crush_time_s}.get(self.outcome)
 
     def summary(self) -> dict:
         return {"outcome": self.outcome, "object": self.object, "route": self.route, "seed": self.seed,
                 "max_normal_n": round(self.max_normal_n, 3), "max_slip_m": round(self.max_slip_m, 5),
                 "max_slip_rad": round(self.max_slip_rad, 4),
                 "drop_time_s": None if self.drop_time_s is None else round(self.drop_time_s, 3),
+                "failure_time_s": None if self.failure_time_s is None else round(self.failure_time_s, 3),
                 "sim_s": round(self.sim_s, 3), "wall_s": round(self.wall_s, 3)}
 
 
@@ -120,6 +137,13 @@ def plan_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
 def _relative_pose(bullet, tcp, obj):
     inv_pos, inv_orn = bullet.invertTransform(tcp[0].tolist(), tcp[1].tolist())
     return bullet.multiplyTransforms(inv_pos, inv_orn, obj[0].tolist(), obj[1].tolist())
+
+
+def _ignore_collisions(bullet, body_a: int, body_b: int) -> None:
+    """No more contacts between any link of ``body_a`` and any link of ``body_b``."""
+    for la in range(-1, bullet.getNumJoints(body_a)):
+        for lb in range(-1, bullet.getNumJoints(body_b)):
+            bullet.setCollisionFilterPair(body_a, body_b, la, lb, 0)
 
 
 def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: int = 0,
@@ -150,8 +174,9 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
         max_normal = 0.0
         max_slip_m = 0.0
         max_slip_rad = 0.0
-        dropped_at = None
+        dropped_at = slipped_at = crushed_at = None
         lost_since = None
+        limit = spec.crush_limit_n
         for k in range(n_steps):
             t = (k + 1) * config.timestep_s
             pos, orn = route.pose(k * config.timestep_s, grasp, b)
@@ -166,7 +191,10 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
             cmd_w, cmd_f = controller.step(t, sample, width)
             gripper.command_width(cmd_w)
             gripper.set_force(cmd_f)
-            max_normal = max(max_normal, float(normal.max()))
+            if dropped_at is None:
+                max_normal = max(max_normal, float(normal.max()))
+                if limit is not None and crushed_at is None and normal.max() > limit:
+                    crushed_at = t
             tcp = gripper.tcp_pose()
             rel_pos, rel_orn = _relative_pose(b, tcp, obj.pose())
             rel_pos = np.asarray(rel_pos)
@@ -183,12 +211,16 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
                 if carry[0] <= t < carry[1] and dropped_at is None:
                     max_slip_m = max(max_slip_m, slip_m)
                     max_slip_rad = max(max_slip_rad, slip_rad)
+                    if slipped_at is None and (slip_m > config.slip_threshold_m
+                                               or slip_rad > config.slip_threshold_rad):
+                        slipped_at = t
                     fell = -moved[2]  # gripper z points up from the pads: a fall lowers the grasped point
                     lost = normal.max() < 0.05
                     lost_since = (lost_since if lost_since is not None else t) if lost else None
                     if fell > config.drop_distance_m or (
                             lost_since is not None and t - lost_since >= config.contact_loss_s):
                         dropped_at = t
+                        _ignore_collisions(b, gripper.body, obj.body)
             rows["t"].append(t)
             rows["wrench"].append(sample)
             rows["width_cmd"].append(cmd_w)
@@ -202,7 +234,7 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
         world.check_physics([obj.body, gripper.body])
     finally:
         world.close()
-    if spec.crush_limit_n is not None and max_normal > spec.crush_limit_n:
+    if crushed_at is not None:
         outcome = "crushed"
     elif dropped_at is not None:
         outcome = "dropped"
@@ -214,4 +246,4 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
     return TrialResult(outcome=outcome, object=spec.name, route=route.name, seed=int(seed),
                        max_normal_n=max_normal, max_slip_m=max_slip_m, max_slip_rad=max_slip_rad,
                        drop_time_s=dropped_at, sim_s=route.duration_s, wall_s=time.perf_counter() - t_wall,
-                       trace=trace)
+                       trace=trace, slip_time_s=slipped_at, crush_time_s=crushed_at)

@@ -46,6 +46,28 @@ def test_reference_holds_on_a_ramp_and_follows_a_plateau():
     assert r[1] == pytest.approx(-2.0)  # the normal-force reference is masked: never updated
 
 
+def test_default_window_keeps_the_reference_at_the_mean_of_a_shake():
+    """A 2.5 Hz, 1.5 N oscillation of F_t around 3 N (the bottle in the shake test): with the
+    default window (a full period) the reference stays near 3 N; a half-period window passes
+    the slope test at the crests and drags the reference towards them."""
+    def worst_offset(n):
+        cfg = ReactiveConfig(window=n)
+        ref = ReferenceUpdater(n=cfg.window, kappa=cfg.kappa, period_s=1 / 70.0, mask=cfg.update_mask)
+        t = np.arange(400) / 70.0
+        ft = 3.0 + 1.5 * np.sin(2 * np.pi * 2.5 * t)
+        for k in range(n):
+            ref.push([ft[k], -7.0, 0.01])
+        ref.initialise()
+        worst = 0.0
+        for k in range(n, len(t)):
+            ref.push([ft[k], -7.0, 0.01])
+            worst = max(worst, abs(ref.update()[0] - 3.0))
+        return worst
+
+    assert worst_offset(ReactiveConfig().window) < 0.4
+    assert worst_offset(14) > 0.8
+
+
 def test_control_law_is_asymmetric():
     g = [-1.0, -2.0, -10.0]
     assert control_increment(g, [1.0, 0.0, 0.0], 0.2) == pytest.approx(-1.0)   # load rises: close fast

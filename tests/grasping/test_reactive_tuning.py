@@ -75,3 +75,25 @@ def test_training_resumes_where_it_stopped(tmp_path, monkeypatch):
     assert rt.read_training(log)["g_opt"] == full["g_opt"]
     with pytest.raises(InputError, match="another object"):
         rt.train("paper-cup", log, iterations=9, seed=1, resume=True)
+
+
+def test_a_failed_grasp_costs_the_drop_penalty_from_the_failure_on():
+    from types import SimpleNamespace
+
+    from grasping.reactive import ReactiveConfig, ReactiveController
+
+    ctrl = ReactiveController([-0.1, -0.1, -1.0], ReactiveConfig())
+    n = 10
+    ctrl.log = {"t": list(np.arange(n) * 0.1 + 1.0), "e": [np.array([1.0, 0.0, 0.0])] * n,
+                "du": [0.0] * n, "rho": [0.0] * n, "x": [], "x_ref": [], "u": []}
+    held = 10.0  # Q_Ft = 10, e_Ft = 1 N at every sample
+    rho = ReactiveConfig().penalty
+    for outcome in ("crushed", "slipped", "dropped"):   # failed at t = 1.6 s: the last 4 samples
+        failed = SimpleNamespace(outcome=outcome, failure_time_s=1.6)
+        assert rt.trial_cost(ctrl, failed) == pytest.approx(held + rho * 4 / n)
+    assert rt.trial_cost(ctrl, SimpleNamespace(outcome="success", failure_time_s=None)) == pytest.approx(held)
+    ctrl.log["rho"][-1] = rho   # the sensors' own "gone" samples still count
+    assert rt.trial_cost(ctrl, SimpleNamespace(outcome="success", failure_time_s=None)) == pytest.approx(
+        held + rho / n)
+    ctrl.log["e"] = []
+    assert rt.trial_cost(ctrl, SimpleNamespace(outcome="dropped", failure_time_s=1.6)) is None

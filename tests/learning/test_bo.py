@@ -70,7 +70,8 @@ def test_same_seed_same_suggestions():
 
 
 def test_resume_from_history_gives_same_next_suggestion():
-    opt = _run(BayesianOptimizer(DOMAIN, random_state=3, n_restarts=1), 8)
+    opt = _run(BayesianOptimizer(DOMAIN, random_state=3, n_restarts=1, min_lengthscale=0.2), 8)
+    assert np.all(opt.fit().lengthscale_ >= 0.2 - 1e-12)
     expected = opt.ask()
     records = json.loads(json.dumps(opt.history_records()))   # through JSON, as in a JSONL log
     again = BayesianOptimizer.from_history(records)

@@ -148,3 +148,17 @@ def test_bad_inputs_raise_input_error():
         GaussianProcess(lengthscale=[1.0, -2.0], optimize=False).fit(X3, Y3)
     with pytest.raises(InputError, match="prior_mean"):
         GaussianProcess(prior_mean=lambda X: np.zeros(2)).fit(X3, Y3)
+
+
+def test_min_lengthscale_bounds_the_fit_on_spiky_data():
+    """Two clusters of equal inputs with bimodal outputs (a success and a drop at the same
+    point): unbounded, the fit may explain them by spikes; bounded, every lengthscale is at
+    least the bound and the repeats are averaged as noise."""
+    rng = np.random.default_rng(0)
+    X = np.repeat(rng.uniform(0, 2, size=(6, 2)), 3, axis=0)
+    y = np.where(rng.uniform(size=len(X)) < 0.3, 100.0, 1.0)
+    gp = GaussianProcess("rbf", bounds=BOUNDS, min_lengthscale=0.3).fit(X, y)
+    assert np.all(gp.lengthscale_ >= 0.3 - 1e-12)
+    assert gp.noise_variance_ > 0.05
+    with pytest.raises(InputError, match="min_lengthscale"):
+        GaussianProcess(bounds=BOUNDS, min_lengthscale=0.0).fit(X3, Y3)

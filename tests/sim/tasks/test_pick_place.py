@@ -1,4 +1,5 @@
-"""Trial outcomes from physics: a firm fixed width holds, a light one drops, a hard squeeze crushes the cup."""
+"""Trial outcomes from physics: a firm fixed width holds, a light one drops (and the dropped object
+no longer touches the gripper), a hard squeeze crushes the cup."""
 
 import pytest
 
@@ -37,6 +38,10 @@ def test_bottle_held_or_dropped(inside_m, outcome):
         assert res.trace["normal_true"][-1].min() > 5.0
     else:
         assert res.drop_time_s is not None and 2.0 < res.drop_time_s < 4.5
+        assert res.failure_time_s == res.drop_time_s
+        # the dropped object left the experiment: the placing gripper never touches it again
+        after = res.trace["t"] > res.drop_time_s + 0.05
+        assert res.trace["normal_true"][after].max() == 0.0
 
 
 @pytest.mark.slow
@@ -47,3 +52,4 @@ def test_cup_crushed_by_a_hard_squeeze():
     res = run_trial(spec, SHORT, ctrl, seed=1)
     assert res.outcome == "crushed"
     assert res.max_normal_n > spec.crush_limit_n
+    assert res.failure_time_s == res.crush_time_s and 0.0 < res.crush_time_s < 3.5
