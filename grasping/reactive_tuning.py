@@ -123,8 +123,8 @@ def trial_cost(ctrl: ReactiveController, result) -> float | None:
     controller), ``rho`` applies at every sample from the moment the physics says the trial
     failed (``result.failure_time_s``: the cup crushed, the object slid or turned past the slip
     threshold, or dropped). Without it a gain that crushes the paper cup, or lets the bottle
-    slide 12 mm, costs less than one that holds it (it squeezes for a moment, or not at all,
-    and then tracks), and the optimiser learned to crush and to slip. ``None`` when the
+    slip past the threshold, costs less than one that holds it (it squeezes for a moment, or
+    not at all, and then tracks), and the optimiser learned to crush and to slip. ``None`` when the
     controller never reached its reactive phase."""
     log = ctrl.log
     if not log["e"]:

@@ -12,7 +12,7 @@ phase that ends at it (``grasp``, ``lift``, ``shake``, ``rotate``, ``tilt``, ``m
   grasp, lift 15 cm, shake (5 s at 2.5 Hz, 20 mm vertical and 8 mm lateral, 4.9 m/s² peak), rotate
   the object about the grasp axis to +20° (in 1.5 s), to −20° and back (1.5 s), move 25 cm,
   place. The rotations are as large and as fast as the test route's: tuned on ±15° in 2.5 s,
-  the bottle's gains let it turn 12° in training and more than the 15° slip threshold in the
+  the bottle's gains let it turn 11° in training and more than the 15° slip threshold in the
   test's faster −20° rotation (8 of 10 trials slipped).
 - ``pick-place`` (the test route, 21 s; "differs from training, both in terms of duration and
   the order of the movements", the same kinds of motion): grasp, a faster and higher lift, a
