@@ -222,10 +222,14 @@ class ReactiveController:
         self.u_mm = float(np.clip(self.u_mm, 0.0, c.max_width_mm))
         return self.u_mm / 1000.0, c.force_n
 
-    def cost(self) -> float:
-        """Eq. 3.4 over the reactive part of the last trial."""
+    def cost(self, gone_from_s: float | None = None) -> float:
+        """Eq. 3.4 over the reactive part of the last trial; with ``gone_from_s`` (s) every sample
+        from then on also carries the penalty (the object known to be lost, e.g. from the physics)."""
         c = self.config
-        return cost(np.asarray(self.log["e"]), self.log["du"], self.log["rho"], c.Q, c.R)
+        rho = np.asarray(self.log["rho"], dtype=float)
+        if gone_from_s is not None:
+            rho = np.where(np.asarray(self.log["t"]) >= gone_from_s, c.penalty, rho)
+        return cost(np.asarray(self.log["e"]), self.log["du"], rho, c.Q, c.R)
 
 
 class FixedForceController:

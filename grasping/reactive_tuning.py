@@ -47,7 +47,7 @@ from graspchain.config import require
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text, read_json
 from graspchain.modelfile import load_arrays, save_arrays
-from grasping.reactive import STATE_NAMES, FixedForceController, ReactiveConfig, ReactiveController, cost
+from grasping.reactive import STATE_NAMES, FixedForceController, ReactiveConfig, ReactiveController
 from learning.bo import BayesianOptimizer
 from learning.domain import DiscreteDomain
 from sim.objects.contents import get as get_object
@@ -126,15 +126,7 @@ def trial_cost(ctrl: ReactiveController, result) -> float | None:
     slip past the threshold, costs less than one that holds it (it squeezes for a moment, or
     not at all, and then tracks), and the optimiser learned to crush and to slip. ``None`` when the
     controller never reached its reactive phase."""
-    log = ctrl.log
-    if not log["e"]:
-        return None
-    rho = np.asarray(log["rho"], dtype=float)
-    failed = result.failure_time_s
-    if failed is not None:
-        rho = np.where(np.asarray(log["t"]) >= failed, ctrl.config.penalty, rho)
-    c = ctrl.config
-    return cost(np.asarray(log["e"]), log["du"], rho, c.Q, c.R)
+    return ctrl.cost(gone_from_s=result.failure_time_s) if ctrl.log["e"] else None
 
 
 def run_cycle(object_name: str, route: str, gains, seed: int, control: ReactiveConfig = ReactiveConfig(),

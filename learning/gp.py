@@ -239,8 +239,7 @@ class GaussianProcess:
         return float(v)
 
     @staticmethod
-    def _theta_bounds(d: int, learn_noise: bool,
-                      min_lengthscale: float = LENGTHSCALE_BOUNDS[0]) -> tuple[np.ndarray, np.ndarray]:
+    def _theta_bounds(d: int, learn_noise: bool, min_lengthscale: float) -> tuple[np.ndarray, np.ndarray]:
         lo = [np.log(min_lengthscale)] * d + [np.log(SIGNAL_BOUNDS[0])]
         hi = [np.log(LENGTHSCALE_BOUNDS[1])] * d + [np.log(SIGNAL_BOUNDS[1])]
         if learn_noise:
