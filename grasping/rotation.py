@@ -154,8 +154,9 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
             v = measure(scene.side_image())
             if _held(v, grip_uv, radius_px):
                 theta = tracker.update(v)
-                slip_px = max(slip_px, float(np.linalg.norm(carried_point(start, v, theta, grip_uv) - grip_uv)))
-                slid = slid or slip_px > slip_limit_px
+                if not v.clipped:  # a silhouette cut by the image border has a shifted centroid
+                    slip_px = max(slip_px, float(np.linalg.norm(carried_point(start, v, theta, grip_uv) - grip_uv)))
+                    slid = slid or slip_px > slip_limit_px
             else:
                 lost = True
 

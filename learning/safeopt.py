@@ -71,15 +71,25 @@ def initial_grasp_point(y_c: float, z_c: float, l_1: float, l_2: float,
     from the centroid towards -y / +y. The point lies halfway between the centroid and the far
     end of the longer side (never the centroid itself, which would not rotate the object). On a
     tie ``m = 2`` (+y), which reproduces the seed's first point (52, 24) mm on its 70 mm box.
-    With ``domain`` the point is snapped to the nearest domain point. Returns shape (2,).
+
+    With ``domain`` the argmax runs over the sides whose point lies inside the domain (then
+    snapped to the nearest domain point): on an object longer than the domain, e.g. a 110 mm
+    sheet on the seed's 0-70 mm, the +y point (82 mm) is not a grasp point of the domain and
+    snapping it to the domain's edge would put it within 15 mm of the centre of mass, where the
+    rotation barely starts before the object slides out; the -y point (28 mm) is the eq. (18)
+    point of the same object. When neither side's point is inside, the argmax side's point is
+    snapped. Returns shape (2,).
     """
     vals = np.array([y_c, z_c, l_1, l_2], dtype=float)
     if not np.all(np.isfinite(vals)) or l_1 < 0 or l_2 < 0:
         raise InputError(f"initial_grasp_point: expected finite y_c, z_c and l_1, l_2 >= 0 (metres), "
                          f"got {y_c!r}, {z_c!r}, {l_1!r}, {l_2!r}")
-    m = 1 if abs(l_1) > abs(l_2) else 2
-    a1 = np.array([y_c + (m - 1.5) * (l_1 if m == 1 else l_2), z_c])
-    return domain.snap(a1) if domain is not None else a1
+    candidates = {1: np.array([y_c - 0.5 * l_1, z_c]), 2: np.array([y_c + 0.5 * l_2, z_c])}
+    order = [1, 2] if abs(l_1) > abs(l_2) else [2, 1]
+    if domain is None:
+        return candidates[order[0]]
+    inside = [m for m in order if np.all((domain.lower <= candidates[m]) & (candidates[m] <= domain.upper))]
+    return domain.snap(candidates[inside[0] if inside else order[0]])
 
 
 class _FixedGP:

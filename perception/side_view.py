@@ -31,7 +31,9 @@ from graspchain.errors import PerceptionError
 @dataclass(frozen=True)
 class SideView:
     """Silhouette measurements. Pixels: ``centroid_px`` (u, v), ``bbox_px`` (u0, v0, u1, v1);
-    ``angle_rad`` as in the module docstring; ``area_px``; ``long_px``/``short_px`` side lengths."""
+    ``angle_rad`` as in the module docstring; ``area_px``; ``long_px``/``short_px`` side lengths;
+    ``clipped``: the silhouette reaches the image border, so part of the object may lie outside
+    the image and the centroid is not the object's (the angle of a straight edge still is)."""
 
     centroid_px: tuple[float, float]
     bbox_px: tuple[int, int, int, int]
@@ -39,6 +41,7 @@ class SideView:
     long_px: float
     short_px: float
     area_px: int
+    clipped: bool = False
 
 
 def silhouette(image: np.ndarray, threshold: int = 105) -> np.ndarray:
@@ -79,7 +82,9 @@ def measure(image: np.ndarray, threshold: int = 105, min_area_px: int = 80) -> S
         ang += np.pi
     return SideView(centroid_px=(float(u.mean()), float(v.mean())),
                     bbox_px=(int(u.min()), int(v.min()), int(u.max()), int(v.max())),
-                    angle_rad=ang, long_px=float(max(w, h)), short_px=float(min(w, h)), area_px=area)
+                    angle_rad=ang, long_px=float(max(w, h)), short_px=float(min(w, h)), area_px=area,
+                    clipped=bool(u.min() == 0 or v.min() == 0 or u.max() == mask.shape[1] - 1
+                                 or v.max() == mask.shape[0] - 1))
 
 
 class AngleTracker:

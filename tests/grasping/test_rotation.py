@@ -39,3 +39,12 @@ def test_a_slide_seen_in_the_side_images_is_caught():
     trial = rotation_trial(get("pocket-box").replace(pocket=1), (0.036, 0.026))
     assert trial.caught and not trial.fallen and trial.J < 30.0
     assert trial.slip_m > 0.005  # it did slide (ground truth)
+
+
+@pytest.mark.slow
+def test_a_long_sheet_hanging_out_of_the_image_is_not_caught_as_sliding():
+    # ptp-sheet-2 (110 mm) pinched 28 mm from its end swings down past the side image's border: its
+    # cut silhouette's centroid moves, the pinch does not; the turn is measured and nothing is caught
+    trial = rotation_trial(get("ptp-sheet-2"), (0.028, 0.020), seed=11000)
+    assert not trial.caught and not trial.fallen and trial.slip_m < 0.002
+    assert trial.theta_deg == pytest.approx(trial.true_theta_deg, abs=2.0) and trial.theta_deg > 80.0

@@ -53,6 +53,18 @@ def test_initial_grasp_point_eqs_18_19():
         initial_grasp_point(0.03, 0.02, -0.01, 0.01)
 
 
+def test_initial_grasp_point_takes_the_side_inside_the_domain():
+    dom = rotation_domain()  # y in 0-70 mm
+    # a 110 mm sheet: the +y point (82.5 mm) is outside the domain, the -y point (27.5 mm) inside
+    np.testing.assert_allclose(initial_grasp_point(0.055, 0.020, 0.055, 0.055, domain=dom), [0.028, 0.020])
+    # ... even when +y is measured a little longer
+    np.testing.assert_allclose(initial_grasp_point(0.055, 0.020, 0.054, 0.056, domain=dom), [0.028, 0.020])
+    # without a domain eq. (18) is taken as written
+    np.testing.assert_allclose(initial_grasp_point(0.055, 0.020, 0.055, 0.055), [0.0825, 0.020])
+    # both points outside (95 and 150 mm): the longer side's, snapped to the domain's edge
+    np.testing.assert_allclose(initial_grasp_point(0.100, 0.020, 0.010, 0.100, domain=dom), [0.070, 0.020])
+
+
 def test_gp_matches_sklearn():
     opt = toy_optimizer(beta=3.0, signal_std=1.3, noise_std=0.1)
     X = np.array([[0.55, 0.5], [0.55, 0.45], [0.6, 0.6]])

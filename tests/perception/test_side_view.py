@@ -63,3 +63,9 @@ def test_carried_point_follows_a_rigid_turn_and_shows_a_slide():
     assert np.linalg.norm(carried_point(first, turned, rot, pivot) - pivot) < 1.5
     slid = measure(_square(centre + [0, 12], 30.0))  # the same turn, then 12 px down
     assert np.linalg.norm(carried_point(first, slid, rot, pivot) - pivot) == pytest.approx(12.0, abs=1.5)
+
+
+def test_a_silhouette_cut_by_the_image_border_is_flagged():
+    assert not measure(_square((128, 96), 0.0)).clipped
+    assert measure(_square((240, 96), 0.0)).clipped  # reaches past the right border
+    assert measure(_square((128, 180), 90.0)).clipped  # hangs out of the bottom
