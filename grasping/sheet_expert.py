@@ -45,7 +45,8 @@ class ExpertTrace:
 
 
 MARGIN_M = 0.003
-STANDING_GAP_M = 0.0015  # a standing sheet this far above the table is set down on its edge
+STANDING_GAP_M = 0.0015
+LIFT_UNTIL_DEG = 75.0  # the expert lifts until the sheet stands this upright (scored standing: 65-115 deg)  # a standing sheet this far above the table is set down on its edge
 
 
 def closing_distance(scene: SheetScene) -> float:
@@ -86,12 +87,12 @@ def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
             return "down", float(z - c.down_height_m)
         memory["regrasp"] = False
         return "close", closing_distance(scene)
-    if s.held and s.vertical:
+    if s.held and s.tilt_deg >= LIFT_UNTIL_DEG and s.vertical:
         if s.lowest_m > STANDING_GAP_M and z > c.down_height_m + 0.001:
             return "down", float(min(s.lowest_m - 0.0005, z - c.down_height_m))
         return None
-    if s.held and s.tilt_deg < 65:
-        amount = np.clip(0.010 + (65.0 - s.tilt_deg) / 65.0 * 0.02, 0.008, 0.03)
+    if s.held and s.tilt_deg < LIFT_UNTIL_DEG:
+        amount = np.clip(0.010 + (LIFT_UNTIL_DEG - s.tilt_deg) / LIFT_UNTIL_DEG * 0.02, 0.008, 0.03)
         if rng is not None:
             amount *= rng.uniform(0.8, 1.2)
         if z + amount > c.max_height_m:

@@ -48,11 +48,12 @@ class SheetTaskConfig:
     timestep_s: float = 1.0 / 960.0
     thick_timestep_s: float = 1.0 / 480.0
     thick_sheet_m: float = 0.002
-    overhang_m: tuple[float, float] = (0.001, 0.004)
+    overhang_m: tuple[float, float] = (0.001, 0.003)
     x_offset_m: float = 0.003
     yaw_deg: float = 2.0
     friction_scale: tuple[float, float] = (0.8, 1.2)
     size_scale: tuple[float, float] = (1.0, 1.0)
+    thickness_scale: tuple[float, float] = (1.0, 1.0)
     open_width_m: float = 0.045
     left_face_offset_m: float = 0.012
     approach_height_m: float = 0.10
@@ -72,6 +73,8 @@ class SheetTaskConfig:
                 list(self.friction_scale))
         require(0.5 <= self.size_scale[0] <= self.size_scale[1] <= 1.5, "size_scale", "[low, high] within 0.5–1.5",
                 list(self.size_scale))
+        require(0.05 <= self.thickness_scale[0] <= self.thickness_scale[1] <= 4.0, "thickness_scale",
+                "[low, high] within 0.05–4", list(self.thickness_scale))
         require(0 < self.thick_timestep_s <= 1 / 240, "thick_timestep_s", "a timestep in (0, 1/240] s",
                 self.thick_timestep_s)
         require(self.frame_rate_hz > 0, "frame_rate_hz", "a positive rate", self.frame_rate_hz)
@@ -87,8 +90,8 @@ class SheetTaskConfig:
 @dataclass(frozen=True)
 class Episode:
     """The random draw of one episode: where the sheet lies, how slippery it is and how its size
-    differs from the preset (``length_scale``/``width_scale``: factors on the length and width; the
-    mass scales with the area)."""
+    differs from the preset (``length_scale``/``width_scale``/``thickness_scale``: factors on the
+    length, width and thickness; the mass scales with the volume)."""
 
     overhang_m: float
     x_offset_m: float
@@ -96,6 +99,7 @@ class Episode:
     friction: float
     length_scale: float = 1.0
     width_scale: float = 1.0
+    thickness_scale: float = 1.0
 
     @classmethod
     def draw(cls, spec: SheetSpec, config: SheetTaskConfig, rng: np.random.Generator) -> "Episode":
@@ -106,6 +110,8 @@ class Episode:
         if config.size_scale[1] > config.size_scale[0]:
             ep.update(length_scale=float(rng.uniform(*config.size_scale)),
                       width_scale=float(rng.uniform(*config.size_scale)))
+        if config.thickness_scale[1] > config.thickness_scale[0]:
+            ep.update(thickness_scale=float(rng.uniform(*config.thickness_scale)))
         return cls(**ep)
 
     def sheet(self, spec: SheetSpec) -> SheetSpec:
@@ -114,8 +120,8 @@ class Episode:
         length, width = length * self.length_scale, width * self.width_scale
         if width > length:
             length, width = width, length
-        return spec.replace(size_m=(length, width, thick), lateral_friction=self.friction,
-                            mass=spec.mass * self.length_scale * self.width_scale)
+        return spec.replace(size_m=(length, width, thick * self.thickness_scale), lateral_friction=self.friction,
+                            mass=spec.mass * self.length_scale * self.width_scale * self.thickness_scale)
 
 
 @dataclass(frozen=True)

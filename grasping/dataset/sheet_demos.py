@@ -2,7 +2,7 @@
 expert (:mod:`grasping.sheet_expert`, privileged simulator state) on randomised sheets.
 
 Item ``i`` of a job with seed ``s``: object ``objects[i % len(objects)]``, episode (overhang,
-lateral offset, yaw, friction and, with ``size_scale``, length and width factors) drawn from
+lateral offset, yaw, friction and, with ``size_scale`` and ``thickness_scale``, size factors) drawn from
 ``numpy.random.default_rng([s, i])``, world and IR noise seeded with ``s * 100003 + i``. In a
 share ``slip_share`` of the items a slip is scheduled before the first stand-up command (the
 sheet's friction drops to ``slip_friction_scale`` of its value for ``slip_duration_s``, starting
@@ -53,6 +53,7 @@ class SheetDemosJob:
     frame_rate_hz: float = 10.0
     max_commands: int = 12
     size_scale: tuple[float, float] = (1.0, 1.0)
+    thickness_scale: tuple[float, float] = (1.0, 1.0)
     slip_share: float = 0.0
     slip_friction_scale: float = 0.2
     slip_duration_s: float = 0.4
@@ -74,6 +75,8 @@ class SheetDemosJob:
         require(1 <= self.max_commands <= 50, "max_commands", "an integer in [1, 50]", self.max_commands)
         require(len(self.size_scale) == 2 and 0.5 <= self.size_scale[0] <= self.size_scale[1] <= 1.5, "size_scale",
                 "[low, high] within 0.5-1.5", list(self.size_scale))
+        require(len(self.thickness_scale) == 2 and 0.05 <= self.thickness_scale[0] <= self.thickness_scale[1] <= 4.0,
+                "thickness_scale", "[low, high] within 0.05-4", list(self.thickness_scale))
         require(0.0 <= self.slip_share <= 1.0, "slip_share", "a share in [0, 1]", self.slip_share)
         require(0.0 < self.slip_friction_scale <= 1.0, "slip_friction_scale", "a factor in (0, 1]",
                 self.slip_friction_scale)
@@ -85,7 +88,8 @@ class SheetDemosJob:
 
     @property
     def task(self) -> SheetTaskConfig:
-        return SheetTaskConfig(frame_rate_hz=self.frame_rate_hz, size_scale=tuple(self.size_scale))
+        return SheetTaskConfig(frame_rate_hz=self.frame_rate_hz, size_scale=tuple(self.size_scale),
+                               thickness_scale=tuple(self.thickness_scale))
 
 
 def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:

@@ -29,6 +29,22 @@ def test_rejects_bad_size_scale_and_slip_share():
         from_mapping(SheetDemosJob, {**TINY, "size_scale": [1.2, 0.9]})
     with pytest.raises(FieldError, match="slip_share"):
         from_mapping(SheetDemosJob, {**TINY, "slip_share": 1.5})
+    with pytest.raises(FieldError, match="thickness_scale"):
+        from_mapping(SheetDemosJob, {**TINY, "thickness_scale": [0.01, 2.0]})
+
+
+def test_thickness_scale_reaches_the_task_and_scales_the_sheet():
+    from sim.objects import get
+    from sim.sheet_task import Episode
+
+    task = from_mapping(SheetDemosJob, {**TINY, "thickness_scale": [0.1, 3.0]}).task
+    assert task.thickness_scale == (0.1, 3.0)
+    spec = get("ptp-sheet")
+    ep = Episode.draw(spec, task, np.random.default_rng(0))
+    sheet = ep.sheet(spec)
+    assert 0.1 <= ep.thickness_scale <= 3.0 and ep.thickness_scale != 1.0
+    assert sheet.size_m[2] == pytest.approx(spec.size_m[2] * ep.thickness_scale)
+    assert sheet.mass == pytest.approx(spec.mass * ep.thickness_scale)  # size_scale off: the mass follows the volume
 
 
 def test_key_states_are_the_frames_where_the_motion_changes():
