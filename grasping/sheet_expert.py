@@ -45,8 +45,8 @@ class ExpertTrace:
 
 
 MARGIN_M = 0.003
-STANDING_GAP_M = 0.0015
-LIFT_UNTIL_DEG = 75.0  # the expert lifts until the sheet stands this upright (scored standing: 65-115 deg)  # a standing sheet this far above the table is set down on its edge
+STANDING_GAP_M = 0.0015  # a standing sheet this far above the table is set down on its edge
+LIFT_UNTIL_DEG = 75.0  # the expert lifts until the sheet stands this upright (scored standing: 65-115 deg)
 
 
 def closing_distance(scene: SheetScene) -> float:

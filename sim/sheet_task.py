@@ -48,7 +48,7 @@ class SheetTaskConfig:
     timestep_s: float = 1.0 / 960.0
     thick_timestep_s: float = 1.0 / 480.0
     thick_sheet_m: float = 0.002
-    overhang_m: tuple[float, float] = (0.001, 0.003)
+    overhang_m: tuple[float, float] = (0.001, 0.003)  # below the open left nail's tip, 3.5 mm beyond the edge
     x_offset_m: float = 0.003
     yaw_deg: float = 2.0
     friction_scale: tuple[float, float] = (0.8, 1.2)
