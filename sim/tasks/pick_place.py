@@ -238,7 +238,7 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
         outcome = "crushed"
     elif dropped_at is not None:
         outcome = "dropped"
-    elif max_slip_m > config.slip_threshold_m or max_slip_rad > config.slip_threshold_rad:
+    elif slipped_at is not None:
         outcome = "slipped"
     else:
         outcome = "success"
