@@ -14,8 +14,9 @@
    15.01 %, SVM 84.66 % / 29.72 %.
 2. Negatives: the share classified stable and the impedance/exploration split of the rest
    (seed: 8.70 %, 33.70 %, 57.60 %).
-3. Table II: the supported weight with and without adaptation, ``--runs`` runs per object,
-   mean ± std and the ratio (seed: cola can 17.2/69.0, food box 12.8/84.0, box 37.2/121.2,
+3. Table II: the supported weight without adaptation and with each controller of
+   ``grasping.adaptation.PRESETS`` (the seed's rule, stiffen-first, stiffness-only) on the same
+   grasps, ``--runs`` runs per object, mean ± std and the ratios (seed: cola can 17.2/69.0, food box 12.8/84.0, box 37.2/121.2,
    cup 15.0/146.4 g).
 4. The response of eq. (6) to weight poured in at constant stiffness (the loading negatives).
 Plots: ROC, the density over the first two tactile components (Fig. 7), the adaptation path
@@ -25,8 +26,10 @@ of the first cup run (Fig. 11), Table II bars.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -38,9 +41,9 @@ sys.path.insert(0, str(ROOT))
 from grasping.cli.stability import summarise  # noqa: E402
 from grasping.stability_model import StabilityTrainConfig, evaluate_stability, strip_curves, train_stability  # noqa
 from grasping.stability_data import load_trials  # noqa: E402
-from grasping.supported_weight import WeightTestConfig, weight_test  # noqa: E402
+from grasping.adaptation import PRESETS  # noqa: E402
+from grasping.supported_weight import WeightTestConfig, paired_runs  # noqa: E402
 from learning.stability_pipeline import StabilityPipeline  # noqa: E402
-from sim.world import World, WorldConfig  # noqa: E402
 
 SEED = {"gmm": {"tpr": 0.8227, "fpr": 0.1501}, "svm": {"tpr": 0.8466, "fpr": 0.2972},
         "negatives": {"stable": 0.087, "impedance": 0.337, "explore": 0.576},
@@ -101,35 +104,33 @@ def bench_gmr_response(pipe, data: str) -> dict:
             "load_ratio_last_stable": float(np.mean([v[-1] for v in xs])), "slope_per_unit_load_ratio": slope}
 
 
-def bench_table2(pipe, objects, runs: int, rate_gps: float, plots: str | None) -> dict:
+def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | None, workers: int = 2) -> dict:
+    """Table II: every run without adaptation and with each controller of
+    :data:`grasping.adaptation.PRESETS`, on the same grasps (same ``K_min``)."""
     config = WeightTestConfig(rate_kgps=rate_gps / 1000.0)
     table, logs = {}, {}
-    world = World(WorldConfig(timestep_s=0.005))
-    try:
-        for name in objects:
-            res = {"without": [], "with": []}
-            for run in range(runs):
-                base = weight_test(world, name, run, None, config)
-                res["without"].append(base)
-                res["with"].append(weight_test(world, name, run, pipe, config, k_min=base["k_min_npm"]))
-                print(f"  {name} run {run}: {base['supported_kg'] * 1000:.1f} g without, "
-                      f"{res['with'][-1]['supported_kg'] * 1000:.1f} g with", file=sys.stderr)
-            logs[name] = res["with"][0]["log"]
-            table[name] = summarise(name, res)
-            seed_wo, seed_with = SEED["table2_g"][name]
-            table[name]["seed_g"] = {"without": seed_wo, "with": seed_with, "ratio": round(seed_with / seed_wo, 2)}
-    finally:
-        world.close()
-    out = {"objects": table, "min_ratio": min(t["ratio"] for t in table.values() if t["ratio"] is not None),
-           "rate_gps": rate_gps, "runs": runs}
+    for name in objects:
+        res = paired_runs(name, runs, model, config, variants=PRESETS, workers=workers)
+        for run in range(runs):
+            print(f"  {name} run {run}: " + ", ".join(f"{c} {res[c][run]['supported_kg'] * 1000:.1f} g" for c in res),
+                  file=sys.stderr)
+        logs[name] = {c: res[c][0]["log"] for c in PRESETS}
+        table[name] = summarise(name, res)
+        seed_wo, seed_with = SEED["table2_g"][name]
+        table[name]["seed_g"] = {"without": seed_wo, "with": seed_with, "ratio": round(seed_with / seed_wo, 2)}
+    min_ratio = {c: min(t["ratios"][c] for t in table.values()) for c in PRESETS}
+    out = {"objects": table, "min_ratio": min_ratio, "rate_gps": rate_gps, "runs": runs,
+           "controllers": {c: {**dataclasses.asdict(s), "f_max": None if s.f_max is None else str(s.f_max)}
+                           for c, s in PRESETS.items()}}
     if plots:
         from grasping.stability_plots import plot_adaptation_path, plot_supported_weight
 
         first = "cup" if "cup" in logs else objects[0]
+        pipe = StabilityPipeline.load(model)
         out["plots"] = [str(plot_supported_weight(table, plots)),
-                        str(plot_adaptation_path(pipe, logs[first], plots,
-                                                 title=f"Adaptation path, {first} run 0 (weight added at "
-                                                       f"{rate_gps:g} g/s)"))]
+                        str(plot_adaptation_path(pipe, logs[first]["seed"], plots,
+                                                 title=f"Adaptation path (seed rule), {first} run 0 (weight added "
+                                                       f"at {rate_gps:g} g/s)"))]
     return out
 
 
@@ -143,17 +144,21 @@ def main(argv=None) -> int:
     parser.add_argument("--rate-gps", type=float, default=5.0)
     parser.add_argument("--plots", default=None, help="folder for PNGs (e.g. docs/img)")
     parser.add_argument("--max-components", type=int, default=20, help="largest GMM component count BIC tries")
+    parser.add_argument("--workers", type=int, default=2, help="processes for the Table II runs")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     est, pipe = bench_estimators(args.data, args.model, args.plots, args.max_components)
     est["gmr_response"] = bench_gmr_response(pipe, args.data)
-    table2 = bench_table2(pipe, args.objects, args.runs, args.rate_gps, args.plots)
+    with tempfile.TemporaryDirectory() as tmp:
+        model = args.model or str(pipe.save(Path(tmp) / "stability-gmm"))
+        table2 = bench_table2(model, args.objects, args.runs, args.rate_gps, args.plots, args.workers)
     figures = {"estimators": est, "table2": table2, "seed": SEED, "seconds": round(time.perf_counter() - t0, 1)}
     unseen = (est.get("chosen") or est["variants"]["roc_unclipped"])["sets"]["unseen"]["gmm"]
     met = unseen["tpr"] is not None and unseen["fpr"] is not None and unseen["tpr"] >= 0.9 and unseen["fpr"] <= 0.1
     figures["targets"] = {"unseen_tpr>=0.90_at_fpr<=0.10": bool(met),
-                          "adaptation_ratio>=4_on_every_object": bool(table2["min_ratio"] >= 4.0)}
+                          "adaptation_ratio>=4_on_every_object": {c: bool(r is not None and r >= 4.0)
+                                                                  for c, r in table2["min_ratio"].items()}}
     if args.json:
         print(json.dumps(figures, sort_keys=True, allow_nan=False, default=float))
     else:

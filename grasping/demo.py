@@ -15,7 +15,8 @@
    - ``impedance``: the three-fingertip impedance hand holds the same bottle, empty, at the
      planned stiffness while liquid is poured in at ``liquid_rate_kgps`` until the grasp
      slips steadily, is lost, or 200 g are in; once with the GMM monitoring and adapting
-     the grasp (:class:`grasping.adaptation.GraspAdaptation`) and once without, so the liquid
+     the grasp (:class:`grasping.adaptation.GraspAdaptation`, :data:`DEMO_CONTROLLER`) and
+     once without, so the liquid
      held is compared in one run (the seed's Table II protocol, one run each);
    - ``sheet``: the sheet's learned initial grasp (AE + GRNN on the back IR image), the
      key-state stand-up and, when it stands, the Safe-BO rotation (seed 003).
@@ -42,6 +43,9 @@ from sim.world import World
 
 DEMO_BOTTLE = "bottle-d"
 DEMO_SHEET = "pillbox"
+DEMO_CONTROLLER = "stiffness-only"
+"""The adaptation controller of the impedance part (:data:`grasping.adaptation.PRESETS`): the one
+that meets the Table II target (docs/stability.md)."""
 DEMO_SCENE = SceneConfig(objects=(ObjectGroup(DEMO_BOTTLE, (1, 1)), ObjectGroup(DEMO_SHEET, (1, 1))),
                          min_objects=2, max_objects=2, sheet_at_edge=1.0, area_m=(0.35, 0.25))
 DEMO_CAMERA = CameraRanges(presets=("realsense-d435",), distance_m=(0.95, 0.95), elevation_deg=(55.0, 55.0),
@@ -129,15 +133,16 @@ def pour_part(bottle: dict, truth: dict, seed: int) -> dict:
 
 
 def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_mps: float = 0.002,
-                        steady_s: float = 0.3, sample_hz: float = 100.0, seed: int = 0) -> dict:
-    from grasping.adaptation import GraspAdaptation
+                        steady_s: float = 0.3, sample_hz: float = 100.0, seed: int = 0,
+                        controller: str = DEMO_CONTROLLER) -> dict:
+    from grasping.adaptation import PRESETS, GraspAdaptation
     from grasping.supported_weight import SteadySlip
     from grasping.tactile_trial import record_trial
     from sim.hands.impedance_grasp import build_grasp
 
     with World(seed=seed) as world:
         grasp = build_grasp(world, setup)
-        controller = GraspAdaptation(pipeline) if pipeline is not None else None
+        controller = GraspAdaptation(pipeline, PRESETS[controller]) if pipeline is not None else None
         slip = SteadySlip(slip_mps, max(1, int(round(steady_s * sample_hz))))
         rec = record_trial(world, grasp, (full_kg - setup.mass_kg) / rate_kgps, sample_hz, controller=controller,
                            mass_rate_kgps=rate_kgps, stop=slip)
@@ -163,7 +168,8 @@ def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 
     k = tuple(float(v) for v in block["stiffness"])
     setup = GraspSetup(DEMO_BOTTLE, float(spec.empty_mass_kg), k, sensor_seed=seed)
     full = float(spec.empty_mass_kg + min(spec.liquid_mass_kg, up_to_kg))
-    out = {"planned_stiffness_npm": list(k), "rate_kgps": rate_kgps, "up_to_kg": round(full - spec.empty_mass_kg, 4)}
+    out = {"planned_stiffness_npm": list(k), "rate_kgps": rate_kgps, "up_to_kg": round(full - spec.empty_mass_kg, 4),
+           "controller": DEMO_CONTROLLER}
     out["adaptive"] = _hold_while_filling(setup, load_pipeline(str(DEFAULT_MODEL)), rate_kgps, full, seed=seed)
     out["fixed"] = _hold_while_filling(setup, None, rate_kgps, full, seed=seed)
     return out

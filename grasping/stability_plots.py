@@ -131,19 +131,26 @@ def plot_adaptation_path(pipe, log: list, folder, name: str = "stability_adaptat
 
 
 def plot_supported_weight(table: dict, folder, name: str = "stability_table2.png") -> Path:
-    """Table II as bars: supported weight (g) with and without adaptation per object."""
+    """Table II as bars: supported weight (g) per object without adaptation and with every
+    controller in the table (the conditions other than ``"without"``)."""
     plt = _plt()
     objs = list(table)
+    conds = [c for c in table[objs[0]] if isinstance(table[objs[0]][c], dict) and "mean_g" in table[objs[0]][c]]
+    conds = ["without"] + [c for c in conds if c != "without"]
     x = np.arange(len(objs))
-    fig, ax = plt.subplots(figsize=(5.4, 3.6))
-    for off, cond, colour in ((-0.2, "without", "0.6"), (0.2, "with", "tab:green")):
+    width = 0.8 / len(conds)
+    colours = ["0.6", "tab:green", "tab:blue", "tab:orange", "tab:purple"]
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for j, cond in enumerate(conds):
         means = [table[o][cond]["mean_g"] for o in objs]
         stds = [table[o][cond]["std_g"] for o in objs]
-        ax.bar(x + off, means, 0.4, yerr=stds, color=colour, label=f"{cond} adaptation", capsize=3)
+        label = "without adaptation" if cond == "without" else cond
+        ax.bar(x + (j - (len(conds) - 1) / 2) * width, means, width, yerr=stds, color=colours[j % len(colours)],
+               label=label, capsize=2)
     ax.set_xticks(x, objs)
     ax.set_ylabel("supported weight (g)")
-    ax.set_title("Maximal supported weight (5 runs, mean ± std)")
-    ax.legend(fontsize=8)
+    ax.set_title("Maximal supported weight (mean ± std over runs)")
+    ax.legend(fontsize=7)
     return _save(fig, folder, name)
 
 

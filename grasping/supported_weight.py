@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspchain.config import require
-from grasping.adaptation import GraspAdaptation
+from grasping.adaptation import AdaptationSettings, GraspAdaptation
 from grasping.tactile_trial import minimal_stable_stiffness, record_trial
 from sim.hands.impedance import Preshape
 from sim.hands.impedance_grasp import GraspSetup, build_grasp
@@ -31,6 +31,7 @@ class WeightTestConfig:
     """Protocol constants (SI units); the grasp distributions match ``datasets/tactile.toml``."""
 
     rate_kgps: float = 0.005
+    settle_s: float = 0.5
     max_mass_factor: float = 3.0
     steady_slip_s: float = 0.3
     slip_speed_mps: float = 0.002
@@ -46,6 +47,7 @@ class WeightTestConfig:
 
     def __post_init__(self) -> None:
         require(self.rate_kgps > 0, "rate_kgps", "a positive rate in kg/s", self.rate_kgps)
+        require(self.settle_s >= 0, "settle_s", "a non-negative duration in s", self.settle_s)
         require(self.max_mass_factor > 1, "max_mass_factor", "a ratio above 1", self.max_mass_factor)
         require(self.steady_slip_s > 0, "steady_slip_s", "a positive duration in s", self.steady_slip_s)
         require(self.slip_speed_mps > 0, "slip_speed_mps", "a positive speed in m/s", self.slip_speed_mps)
@@ -97,9 +99,12 @@ def run_setup(object_name: str, run: int, config: WeightTestConfig) -> tuple[Gra
 
 
 def weight_test(world, object_name: str, run: int, pipeline=None, config: WeightTestConfig = WeightTestConfig(),
-                k_min: float | None = None) -> dict:
-    """One run of the protocol; ``pipeline`` None runs without adaptation. Returns the supported
-    weight (kg), how the run ended, the adaptation counts and log, and the stiffness used."""
+                k_min: float | None = None, settings: AdaptationSettings = AdaptationSettings()) -> dict:
+    """One run of the protocol; ``pipeline`` None runs without adaptation, else the controller
+    :class:`grasping.adaptation.GraspAdaptation` with ``settings``. The grasp settles for
+    ``config.settle_s`` after the release before the weight is added (and before the controller
+    starts). Returns the supported weight (kg), how the run ended, the adaptation counts and log,
+    and the stiffness used."""
     setup, _ = run_setup(object_name, run, config)
     if k_min is None:
         k_min = minimal_stable_stiffness(world, setup, *config.stiffness_search_npm,
@@ -109,9 +114,10 @@ def weight_test(world, object_name: str, run: int, pipeline=None, config: Weight
                        sensor_seed=setup.sensor_seed)
     world.reset(seed=run)
     grasp = build_grasp(world, setup)
+    world.run(config.settle_s)
     heaviest = float(max(get(object_name).seed_weights_kg))
     duration = (config.max_mass_factor * heaviest - setup.mass_kg) / config.rate_kgps
-    adaptation = GraspAdaptation(pipeline) if pipeline is not None else None
+    adaptation = GraspAdaptation(pipeline, settings) if pipeline is not None else None
     slip = SteadySlip(config.slip_speed_mps, max(1, int(round(config.steady_slip_s * config.sample_hz))))
     record = record_trial(world, grasp, duration, config.sample_hz, controller=adaptation,
                           mass_rate_kgps=config.rate_kgps, stop=slip)
@@ -129,34 +135,38 @@ def _pipeline(model_path: str):
     return StabilityPipeline.load(model_path)
 
 
-def _paired_run(pipeline, task: tuple) -> tuple[dict, dict]:
+def _paired_run(pipeline, task: tuple) -> dict[str, dict]:
     from sim.world import World, WorldConfig
 
-    object_name, run, config = task
+    object_name, run, config, variants = task
     world = World(WorldConfig(timestep_s=0.005))
     try:
-        base = weight_test(world, object_name, run, None, config)
-        adapted = weight_test(world, object_name, run, pipeline, config, k_min=base["k_min_npm"])
+        out = {"without": weight_test(world, object_name, run, None, config)}
+        for name, settings in variants.items():
+            out[name] = weight_test(world, object_name, run, pipeline, config, k_min=out["without"]["k_min_npm"],
+                                    settings=settings)
     finally:
         world.close()
-    return base, adapted
+    return out
 
 
 def paired_runs(object_name: str, runs: int, model_path: str, config: WeightTestConfig = WeightTestConfig(), *,
-                workers: int = 1, backend: str = "local", address: str | None = None,
-                on_run=None) -> dict[str, list[dict]]:
-    """``runs`` runs of the protocol, each without and then with adaptation (the same grasp and
-    the same ``K_min``), on ``workers`` local processes or on Ray (:mod:`grasping.parallel`);
-    every run is independent and seeded, so the results do not depend on the backend.
-    Returns ``{"without": [...], "with": [...]}`` in run order."""
+                variants: dict[str, AdaptationSettings] | None = None, workers: int = 1, backend: str = "local",
+                address: str | None = None, on_run=None) -> dict[str, list[dict]]:
+    """``runs`` runs of the protocol, each without and then with every controller of
+    ``variants`` (default ``{"with": AdaptationSettings()}``; the same grasp and the same
+    ``K_min``), on ``workers`` local processes or on Ray (:mod:`grasping.parallel`); every run is
+    independent and seeded, so the results do not depend on the backend.
+    Returns ``{"without": [...], name: [...], ...}`` in run order."""
     from grasping.parallel import imap_ordered
 
-    runs_out: dict[str, list[dict]] = {"without": [], "with": []}
-    for (_, run, _), (base, adapted) in imap_ordered(_paired_run, [(object_name, r, config) for r in range(runs)],
-                                                     workers=workers, backend=backend, address=address,
-                                                     init=_pipeline, init_args=(str(model_path),)):
-        runs_out["without"].append(base)
-        runs_out["with"].append(adapted)
+    variants = {"with": AdaptationSettings()} if variants is None else dict(variants)
+    runs_out: dict[str, list[dict]] = {"without": [], **{name: [] for name in variants}}
+    tasks = [(object_name, r, config, variants) for r in range(runs)]
+    for (_, run, _, _), results in imap_ordered(_paired_run, tasks, workers=workers, backend=backend,
+                                                address=address, init=_pipeline, init_args=(str(model_path),)):
+        for name, result in results.items():
+            runs_out[name].append(result)
         if on_run is not None:
             on_run(run)
     return runs_out

@@ -91,27 +91,48 @@ def next_exploration_state(state: ExplorationState, nearest: int, n_max: int = N
     return ExplorationState(state.component, state.steps + 1)
 
 
+RULES = ("distance", "stiffen-first")
+"""How an unstable grasp chooses between the two corrective actions (:func:`decide_adaptation`)."""
+
+
 def decide_adaptation(estimator, x, *, layout: FeatureLayout = FeatureLayout(), f_max: float | None = None,
-                      state: ExplorationState = ExplorationState(), n_max: int = N_MAX) -> AdaptationDecision:
+                      state: ExplorationState = ExplorationState(), n_max: int = N_MAX,
+                      rule: str = "distance") -> AdaptationDecision:
     """Decision of Fig. 1 for one normalised grasp ``x`` (d,) under a fitted
     :class:`~learning.stability.StabilityEstimator` (``layout`` gives the K, L, S columns).
-    ``f_max`` None: :func:`f_max_for` (2 for the seed's ``two_sigma="radius"``)."""
+
+    An unstable grasp (``log p(x) <= threshold_``) gets ``"impedance"`` (the stiffness
+    ``E[K | q]`` of eq. 6) or ``"explore"``; ``rule`` chooses between them:
+
+    - ``"distance"`` (the seed): impedance when ``min_i f_i < f_max`` (``None``:
+      :func:`f_max_for`, the seed's 2 for ``two_sigma="radius"``), else explore;
+    - ``"stiffen-first"``: impedance when ``E[K | q]`` is above the current stiffness for some
+      finger (the model asks for a firmer grip), else explore (``f_max`` is not used).
+
+    Explore keeps the target component for ``n_max`` steps; the round's last step also carries
+    ``E[K | q]`` ("then adapt the stiffness again").
+    """
     x = as_matrix(x, "decide_adaptation x", n_features=layout.n_features)
     if x.shape[0] != 1:
         raise InputError(f"decide_adaptation: expected one grasp (d,) or (1, d), got shape {x.shape}")
-    q_dims = list(layout.q_dims)
+    if rule not in RULES:
+        raise InputError(f"decide_adaptation: rule must be one of {RULES}, got {rule!r}")
+    q_dims, k_dims = list(layout.q_dims), list(layout.k_dims)
     f_max = _f_max(estimator, f_max, len(q_dims))
     loglik = float(estimator.score_samples(x)[0])
     f = estimator.mahalanobis(x[:, q_dims], q_dims)[0]
     nearest = int(np.argmin(f))
     if loglik > estimator.threshold_:
         return AdaptationDecision("stable", loglik, f, nearest)
-    if f.min() < f_max:
-        k = estimator.condition_mean(x[:, q_dims], q_dims, list(layout.k_dims))[0]
+    k = estimator.condition_mean(x[:, q_dims], q_dims, k_dims)[0]
+    close = f.min() < f_max if rule == "distance" else bool(np.any(k > x[0, k_dims]))
+    if close:
         return AdaptationDecision("impedance", loglik, f, nearest, stiffness=k)
     new_state = next_exploration_state(state, nearest, n_max)
     target = estimator.means_[new_state.component, list(layout.l_dims)].copy()
-    return AdaptationDecision("explore", loglik, f, nearest, target_rest_length=target, state=new_state)
+    last = new_state.steps >= as_positive_int(n_max, "n_max")
+    return AdaptationDecision("explore", loglik, f, nearest, stiffness=k if last else None,
+                              target_rest_length=target, state=new_state)
 
 
 def adaptation_modes(estimator, X, *, layout: FeatureLayout = FeatureLayout(),

@@ -84,13 +84,14 @@ class StabilityPipeline:
         return self.features_.stiffness_to_physical(k_norm)
 
     def decide(self, K, L, S, state: ExplorationState = ExplorationState(), *, f_max: float | None = None,
-               n_max: int = N_MAX) -> AdaptationDecision:
+               n_max: int = N_MAX, rule: str = "distance") -> AdaptationDecision:
         """:func:`learning.grasp_adaptation.decide_adaptation` for one raw grasp (K (3,), L (3,),
         S (57,)), with the stiffness (N/m) and target rest lengths (m) in physical units."""
         X = self.transform(K, L, S)
         if X.shape[0] != 1:
             raise InputError(f"StabilityPipeline.decide: expected one grasp, got {X.shape[0]}")
-        dec = decide_adaptation(self.estimator_, X[0], layout=self.layout, f_max=f_max, state=state, n_max=n_max)
+        dec = decide_adaptation(self.estimator_, X[0], layout=self.layout, f_max=f_max, state=state, n_max=n_max,
+                                rule=rule)
         stiff = None if dec.stiffness is None else self.features_.stiffness_to_physical(dec.stiffness)[0]
         target = None if dec.target_rest_length is None else \
             self.features_.rest_length_to_physical(dec.target_rest_length)[0]

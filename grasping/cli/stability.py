@@ -53,6 +53,9 @@ def register(top, groups) -> None:
     ad.add_argument("--model", default=default_model, help=f"trained estimator (default {default_model})")
     ad.add_argument("--rate-gps", type=float, default=5.0, help="weight added per second, g/s (default 5)")
     ad.add_argument("--seed", type=int, default=0, help="seed of the grasp configurations")
+    ad.add_argument("--controller", default="seed", choices=("seed", "stiffen-first", "stiffness-only"),
+                    help="how an unstable grasp is corrected (default seed: impedance when some f_i < 2, else "
+                         "local exploration; see docs/stability.md)")
     ad.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_backend_options(ad, "runs")
     add_json_flag(ad)
@@ -124,6 +127,7 @@ def _adaptation(args: argparse.Namespace) -> int:
 
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
+    from grasping.adaptation import PRESETS
     from grasping.supported_weight import WeightTestConfig, paired_runs
     from sim.objects import get
 
@@ -138,11 +142,13 @@ def _adaptation(args: argparse.Namespace) -> int:
     config = WeightTestConfig(rate_kgps=args.rate_gps / 1000.0, seed=args.seed)
     bar = tqdm(total=args.runs, desc=f"adaptation {args.object}", disable=args.no_progress, file=sys.stderr)
     try:
-        runs = paired_runs(args.object, args.runs, args.model, config, workers=args.workers, backend=args.backend,
-                           address=args.address, on_run=lambda r: bar.update(1))
+        runs = paired_runs(args.object, args.runs, args.model, config, variants={"with": PRESETS[args.controller]},
+                           workers=args.workers, backend=args.backend, address=args.address,
+                           on_run=lambda r: bar.update(1))
     finally:
         bar.close()
     figures = summarise(args.object, runs)
+    figures["controller"] = args.controller
     if args.json:
         emit_json(figures)
     else:
@@ -153,7 +159,8 @@ def _adaptation(args: argparse.Namespace) -> int:
 
 
 def summarise(name: str, runs: dict) -> dict:
-    """Mean ± std (g) per condition, the ratio, per-run values and adaptation mode counts."""
+    """Mean ± std (g) per condition, per-run values, adaptation mode counts, and the ratio to
+    ``"without"``: ``ratio`` when the one other condition is ``"with"``, else ``ratios`` per condition."""
     import numpy as np
 
     out = {"object": name, "runs": len(runs["without"])}
@@ -166,5 +173,10 @@ def summarise(name: str, runs: dict) -> dict:
         out[cond] = {"mean_g": float(grams.mean()), "std_g": float(grams.std(ddof=1)) if grams.size > 1 else 0.0,
                      "per_run_g": [round(float(g), 2) for g in grams], "ended": [r["ended"] for r in results],
                      "mode_counts": counts or None, "wall_s": round(sum(r["wall_s"] for r in results), 2)}
-    out["ratio"] = out["with"]["mean_g"] / out["without"]["mean_g"] if out["without"]["mean_g"] > 0 else None
+    base = out["without"]["mean_g"]
+    ratios = {c: (out[c]["mean_g"] / base if base > 0 else None) for c in runs if c != "without"}
+    if "with" in ratios:
+        out["ratio"] = ratios["with"]
+    else:
+        out["ratios"] = ratios
     return out

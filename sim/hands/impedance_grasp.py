@@ -165,8 +165,14 @@ def release(world, holder: int, mass_kg: float, release_s: float) -> None:
 class SlipMonitor:
     """Slip speed and loss of the grasp, sampled by :meth:`update` (call at a fixed rate).
 
-    Thresholds: ``stable_speed_mps`` (a sample is *stable* when the slip speed over
-    ``window_s`` is below it and all three fingertips touch), ``lost_displacement_m``.
+    The slip is the motion of the object's centre of mass relative to the fingertips that hold
+    it: all three, except while finger 1 is moved by the hand's exploration target (then fingers
+    2 and 3; the exploring finger slides over the surface on purpose, and its motion would read
+    as slip of the object relative to the three-finger centroid). The window's speed uses the
+    two-finger reference whenever an exploring sample is in it, and the displacement from the
+    release uses it once an exploration has happened. Thresholds: ``stable_speed_mps`` (a
+    sample is *stable* when the slip speed over ``window_s`` is below it and all three
+    fingertips touch), ``lost_displacement_m``.
     """
 
     grasp: Grasp
@@ -178,21 +184,28 @@ class SlipMonitor:
 
     def __post_init__(self) -> None:
         self.origin = self._relative()
+        self.explored = False
         self.history = deque(maxlen=max(2, int(round(self.window_s / self.sample_dt)) + 1))
-        self.history.append(self.origin)
+        self.history.append((*self.origin, False))
 
-    def _relative(self) -> np.ndarray:
+    def _relative(self) -> tuple[np.ndarray, np.ndarray]:
+        """The centre of mass relative to the centroid of all fingertips and of fingertips 2-3."""
         b = self.grasp.hand.bullet
         com = np.asarray(b.getBasePositionAndOrientation(self.grasp.body)[0])
-        return com - self.grasp.hand.fingertips_world().mean(axis=0)
+        tips = self.grasp.hand.fingertips_world()
+        return com - tips.mean(axis=0), com - tips[1:].mean(axis=0)
 
     def update(self, contacts: list[FingertipContact]) -> dict:
         """Measure now: ``{"slip_speed_mps", "displacement_m", "n_contacts", "stable", "lost"}``."""
-        rel = self._relative()
-        self.history.append(rel)
+        rel_all, rel_hold = self._relative()
+        exploring = self.grasp.hand.explore_target is not None
+        self.explored = self.explored or exploring
+        self.history.append((rel_all, rel_hold, exploring))
         span = (len(self.history) - 1) * self.sample_dt
-        speed = float(np.linalg.norm(self.history[-1] - self.history[0]) / span)
-        disp = float(np.linalg.norm(rel - self.origin))
+        k = 1 if any(h[2] for h in self.history) else 0
+        speed = float(np.linalg.norm(self.history[-1][k] - self.history[0][k]) / span)
+        k = 1 if self.explored else 0
+        disp = float(np.linalg.norm((rel_all, rel_hold)[k] - self.origin[k]))
         n = sum(c.in_contact for c in contacts)
         lost = n < 2 or disp > self.lost_displacement_m
         return {"slip_speed_mps": speed, "displacement_m": disp, "n_contacts": n,

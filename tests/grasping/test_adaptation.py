@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from grasping.adaptation import GraspAdaptation
+from grasping.adaptation import AdaptationSettings, GraspAdaptation
+from graspchain.errors import FieldError
 from grasping.tactile_trial import record_trial
 from learning.grasp_adaptation import AdaptationDecision, ExplorationState
 from sim.hands.impedance_grasp import GraspSetup, build_grasp
@@ -14,7 +15,7 @@ class ScriptedPipeline:
     def __init__(self, modes, stiffness=(80.0, 80.0, 80.0), target=None):
         self.modes, self.stiffness, self.target, self.calls = list(modes), np.asarray(stiffness), target, 0
 
-    def decide(self, K, L, S, state, f_max, n_max):
+    def decide(self, K, L, S, state, f_max, n_max, rule):
         mode = self.modes[min(self.calls, len(self.modes) - 1)]
         self.calls += 1
         f = np.array([5.0 if mode == "explore" else 1.0])
@@ -36,11 +37,29 @@ def grasp():
 
 def test_impedance_adaptation_sets_the_gmr_stiffness_clipped(grasp):
     world, g = grasp
-    ctrl = GraspAdaptation(ScriptedPipeline(["stable", "impedance"], stiffness=(90.0, -5.0, 5000.0)))
+    ctrl = GraspAdaptation(ScriptedPipeline(["stable", "impedance"], stiffness=(90.0, -5.0, 5000.0)),
+                           AdaptationSettings(raise_only=False))
     record_trial(world, g, 0.02, controller=ctrl)
     np.testing.assert_allclose(g.hand.stiffness, [90.0, 1.0, 1000.0])
     assert ctrl.counts == {"stable": 1, "impedance": 1, "explore": 0}
     assert [e["mode"] for e in ctrl.log] == ["stable", "impedance"]
+
+
+def test_raise_only_keeps_an_unstable_grasp_from_being_loosened(grasp):
+    world, g = grasp
+    ctrl = GraspAdaptation(ScriptedPipeline(["impedance"], stiffness=(90.0, 20.0, 60.0)))
+    record_trial(world, g, 0.01, controller=ctrl)
+    np.testing.assert_allclose(g.hand.stiffness, [90.0, 60.0, 60.0])
+    loose = GraspAdaptation(ScriptedPipeline(["impedance"], stiffness=(90.0, 20.0, 60.0)),
+                            AdaptationSettings(raise_only=False))
+    record_trial(world, g, 0.01, controller=loose)
+    np.testing.assert_allclose(g.hand.stiffness, [90.0, 20.0, 60.0])
+
+
+def test_adaptation_settings_are_validated():
+    for bad in (dict(rule="nearest"), dict(f_max=0.0), dict(f_max=True), dict(raise_only=1)):
+        with pytest.raises(FieldError):
+            AdaptationSettings(**bad)
 
 
 def test_exploration_moves_finger_one_along_the_surface_towards_the_target_rest_lengths(grasp):

@@ -56,6 +56,30 @@ def test_explore_when_q_is_far_and_state_is_kept_for_n_max_steps(est):
     np.testing.assert_allclose(d.target_rest_length, MU[0, [1]])
 
 
+def test_the_last_step_of_an_exploration_round_adapts_the_stiffness_again(est):
+    x = np.array([0.0, 2.6, 2.6])
+    state, stiff = ExplorationState(), []
+    for _ in range(2 * N_MAX):
+        d = decide_adaptation(est, x, layout=LAYOUT, state=state)
+        stiff.append(d.stiffness is not None)
+        state = d.state
+    assert stiff == ([False] * (N_MAX - 1) + [True]) * 2
+    np.testing.assert_allclose(d.stiffness, est.condition_mean(x[None, 1:], [1, 2], [0])[0])
+
+
+def test_stiffen_first_adapts_when_eq6_asks_for_more_and_explores_otherwise(est):
+    x = np.array([0.0, 2.6, 2.6])  # far from both components: the seed's rule explores
+    assert decide_adaptation(est, x, layout=LAYOUT).mode == "explore"
+    k_hat = est.condition_mean(x[None, 1:], [1, 2], [0])[0, 0]
+    low, high = x.copy(), x.copy()
+    low[0], high[0] = k_hat - 0.5, k_hat + 0.5
+    d = decide_adaptation(est, low, layout=LAYOUT, rule="stiffen-first")
+    assert d.mode == "impedance" and d.stiffness[0] == pytest.approx(k_hat)
+    assert decide_adaptation(est, high, layout=LAYOUT, rule="stiffen-first").mode == "explore"
+    with pytest.raises(InputError, match="rule"):
+        decide_adaptation(est, x, layout=LAYOUT, rule="nearest")
+
+
 def test_f_max_follows_two_sigma_reading(est):
     from scipy.stats import chi2
 

@@ -39,3 +39,13 @@ def test_train_and_eval_on_the_small_dataset_print_one_json_object(tmp_path):
     assert code == 0, err
     figures = json.loads(out)
     assert len(out.strip().splitlines()) == 1 and "sets" in figures and "estimator" in figures
+
+
+@pytest.mark.slow
+def test_eval_adaptation_with_the_stiffness_controller_holds_more_than_without():
+    code, out, err = _cli("eval", "adaptation", "--object", "cola-can", "--runs", "1", "--rate-gps", "20",
+                          "--controller", "stiffness-only", "--no-progress", "--json")
+    assert code == 0, err
+    figures = json.loads(out)
+    assert figures["controller"] == "stiffness-only" and figures["with"]["mode_counts"]["explore"] == 0
+    assert figures["with"]["mean_g"] > 1.5 * figures["without"]["mean_g"]

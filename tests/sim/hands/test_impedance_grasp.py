@@ -74,3 +74,43 @@ def test_gentle_release_passes_the_load_to_the_fingertips_with_less_of_a_drop(wo
         # the object was held with its centre of mass at the palm height
         drop[release_s] = setup.palm_height_m - world.bullet.getBasePositionAndOrientation(grasp.body)[0][2]
     assert 0 < drop[0.3] < 0.6 * drop[0.0]  # measured: 4.6 mm against 11.2 mm
+
+
+class _ScriptedHand:
+    """Fingertip positions set by the test; ``explore_target`` as the hand has it."""
+
+    def __init__(self, tips):
+        self.tips, self.explore_target = np.array(tips, dtype=float), None
+        self.bullet = self
+
+    def fingertips_world(self):
+        return self.tips.copy()
+
+    def getBasePositionAndOrientation(self, body):  # noqa: N802 (the pybullet name)
+        return (0.0, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0)
+
+
+class _ScriptedGrasp:
+    def __init__(self, hand):
+        self.hand, self.body = hand, 0
+
+
+class _Touching:
+    in_contact = True
+
+
+def test_slip_is_measured_against_the_holding_fingers_while_finger_one_explores():
+    hand = _ScriptedHand([[-0.03, -0.02, 0.1], [-0.03, 0.02, 0.1], [0.04, 0.0, 0.1]])
+    mon = SlipMonitor(_ScriptedGrasp(hand), 0.01)
+    touching = [_Touching()] * 3
+    hand.explore_target = np.zeros(3)
+    for _ in range(20):  # finger 1 slides at 10 mm/s, the object stays still
+        hand.tips[0, 1] += 0.0001
+        state = mon.update(touching)
+    assert state["slip_speed_mps"] == pytest.approx(0.0, abs=1e-9) and state["displacement_m"] < 1e-9
+    hand.explore_target = None
+    for _ in range(20):  # after the exploration the three-finger reference comes back
+        state = mon.update(touching)
+    assert state["slip_speed_mps"] == pytest.approx(0.0, abs=1e-9)
+    hand.tips += [0.0, 0.0, 0.0001]  # the whole hand moves up 0.1 mm in 10 ms: the object slips down
+    assert mon.update(touching)["slip_speed_mps"] == pytest.approx(0.001)
