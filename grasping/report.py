@@ -76,8 +76,9 @@ def _stability() -> list[Row]:
                                   "cup": (15.0, 146.4)}.items():
         rows.append(Row(f"Table II {obj}: supported weight without adaptation", f"{without} g",
                         ("table2", "objects", obj, "without", "mean_g"), "g"))
-        rows.append(Row(f"Table II {obj}: with adaptation", f"{with_} g",
-                        ("table2", "objects", obj, "with", "mean_g"), "g"))
+        for ctrl in ("seed", "stiffen-first", "stiffness-only"):
+            rows.append(Row(f"Table II {obj}: with adaptation ({ctrl} controller)", f"{with_} g",
+                            ("table2", "objects", obj, ctrl, "mean_g"), "g"))
     return rows
 
 

@@ -45,3 +45,14 @@ def test_report_refuses_empty_or_bad_runs(tmp_path):
     (tmp_path / "runs" / "x.json").write_text("[1, 2]")
     with pytest.raises(InputError, match="one JSON object"):
         build(tmp_path / "runs", tmp_path / "r", {})
+
+
+def test_every_comparison_row_finds_its_figure_in_the_committed_runs():
+    from pathlib import Path
+
+    from grasping.report import _lookup, load_runs
+
+    runs = load_runs(Path(__file__).resolve().parents[2] / "docs" / "runs")
+    missing = [(topic, row.label) for topic, rows in COMPARISONS.items() if topic in runs
+               for row in rows if _lookup(runs[topic], row.path) is None]
+    assert missing == []
