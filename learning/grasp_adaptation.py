@@ -7,7 +7,9 @@ The controller (in ``grasping/``) owns the robot; this module only says what to 
    ``q = (L, S)`` (eq. 5), ``"impedance"`` if ``min_i f_i < f_max`` (the seed's 2: inside two
    standard deviations of some component; :func:`f_max_for`) with the new stiffness ``E[K | q]``
    of eq. (6); otherwise ``"explore"`` towards the rest lengths ``L^c`` of the nearest component (least ``f_i``),
-   kept fixed for ``n_max`` (= 5) exploration steps and then recomputed.
+   kept fixed for ``n_max`` (= 5) exploration steps and then recomputed; the round's last step
+   also carries ``E[K | q]``. ``rule="stiffen-first"`` chooses impedance whenever ``E[K | q]``
+   exceeds the current stiffness instead of by distance.
 2. :func:`exploration_step`: the gradient ``v = dJ/dP_1`` of eq. (7)
    ``J = sum_i (L_i - L^c_i)^2`` through eq. (8) with the seed's virtual frame
    (centre ``c`` = mean of the contact points, ``L_i = |P_i - c|``), in metres, and the step
@@ -53,7 +55,8 @@ class AdaptationDecision:
     ``mode``: ``"stable"`` (keep going), ``"impedance"`` (set ``stiffness``) or ``"explore"``
     (move finger 1 towards ``target_rest_length``). ``log_likelihood``: eq. (1), natural log.
     ``distances`` (m,): eq. (4) on ``q = (L, S)``. ``component``: nearest component (least f_i).
-    ``stiffness`` (F,): eq. (6) ``E[K | L, S]`` (impedance only). ``target_rest_length`` (F,):
+    ``stiffness`` (F,): eq. (6) ``E[K | L, S]`` (impedance, and the last step of an
+    exploration round; else None). ``target_rest_length`` (F,):
     ``mu_L`` of ``state.component`` (explore only). ``units``: ``"normalised"`` (feature units)
     or ``"physical"`` (N/m, m; from :meth:`StabilityPipeline.decide`). ``state``: pass it back
     on the next call (reset unless exploring).
