@@ -129,8 +129,7 @@ def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | N
         pipe = StabilityPipeline.load(model)
         out["plots"] = [str(plot_supported_weight(table, plots)),
                         str(plot_adaptation_path(pipe, logs[first]["seed"], plots,
-                                                 title=f"Adaptation path (seed rule), {first} run 0 (weight added "
-                                                       f"at {rate_gps:g} g/s)"))]
+                                                 title=f"Seed rule, {first} run 0, +{rate_gps:g} g/s"))]
     return out
 
 
