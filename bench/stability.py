@@ -114,7 +114,7 @@ def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | N
         for run in range(runs):
             print(f"  {name} run {run}: " + ", ".join(f"{c} {res[c][run]['supported_kg'] * 1000:.1f} g" for c in res),
                   file=sys.stderr)
-        logs[name] = {c: res[c][0]["log"] for c in PRESETS}
+        logs[name] = res["seed"][0]["log"]
         table[name] = summarise(name, res)
         seed_wo, seed_with = SEED["table2_g"][name]
         table[name]["seed_g"] = {"without": seed_wo, "with": seed_with, "ratio": round(seed_with / seed_wo, 2)}
@@ -128,7 +128,7 @@ def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | N
         first = "cup" if "cup" in logs else objects[0]
         pipe = StabilityPipeline.load(model)
         out["plots"] = [str(plot_supported_weight(table, plots)),
-                        str(plot_adaptation_path(pipe, logs[first]["seed"], plots,
+                        str(plot_adaptation_path(pipe, logs[first], plots,
                                                  title=f"Seed rule, {first} run 0, +{rate_gps:g} g/s"))]
     return out
 
