@@ -127,13 +127,18 @@ def decide_adaptation(estimator, x, *, layout: FeatureLayout = FeatureLayout(), 
     nearest = int(np.argmin(f))
     if loglik > estimator.threshold_:
         return AdaptationDecision("stable", loglik, f, nearest)
-    k = estimator.condition_mean(x[:, q_dims], q_dims, k_dims)[0]
-    close = f.min() < f_max if rule == "distance" else bool(np.any(k > x[0, k_dims]))
+    def gmr() -> np.ndarray:  # eq. (6), only where a decision needs it (this runs at 100 Hz)
+        return estimator.condition_mean(x[:, q_dims], q_dims, k_dims)[0]
+
+    k = gmr() if rule == "stiffen-first" else None
+    close = bool(np.any(k > x[0, k_dims])) if k is not None else f.min() < f_max
     if close:
-        return AdaptationDecision("impedance", loglik, f, nearest, stiffness=k)
-    new_state = next_exploration_state(state, nearest, n_max)
+        return AdaptationDecision("impedance", loglik, f, nearest, stiffness=gmr() if k is None else k)
+    new_state = next_exploration_state(state, nearest, n_max)  # validates n_max
     target = estimator.means_[new_state.component, list(layout.l_dims)].copy()
-    last = new_state.steps >= as_positive_int(n_max, "n_max")
+    last = new_state.steps >= n_max
+    if last and k is None:
+        k = gmr()
     return AdaptationDecision("explore", loglik, f, nearest, stiffness=k if last else None,
                               target_rest_length=target, state=new_state)
 
