@@ -52,7 +52,7 @@ class StabilityTrainConfig:
     n_tactile_components: int = 8
     max_components: int = 20
     covariance_type: str = "full"
-    reg_covar: float = 0.01
+    reg_covar: float = 0.05
     target_fpr: float = 0.10
     threshold_trials: float = 0.2
     threshold_bounds: str = "none"

@@ -107,7 +107,7 @@ def plot_adaptation_path(pipe, log: list, folder, name: str = "stability_adaptat
     dens = _marginal_density(pipe, dims, xs, ys)
     lo, up = norm.lower_[dims], norm.upper_[dims]
     px = lo[0] + (xs + 1) * (up[0] - lo[0]) / 2
-    py = lo[1] + (ys + 1) * (up[1] - lo[1]) / 2
+    py = np.exp(lo[1] + (ys + 1) * (up[1] - lo[1]) / 2)  # the K feature is ln K
     fig, ax = plt.subplots(figsize=(5.4, 4.4))
     ax.contour(px * 1000, py, np.log(dens + 1e-12), levels=12, cmap="viridis", linewidths=0.8)
     explored = False

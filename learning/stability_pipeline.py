@@ -22,7 +22,7 @@ from learning.stability import StabilityEstimator, restore_metadata
 from learning.tactile_features import GraspFeatures
 
 KIND = "stability-pipeline"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the stiffness feature is ln K (version 1 held K)
 
 
 class StabilityPipeline:
@@ -110,7 +110,7 @@ class StabilityPipeline:
         info = {"config": self.estimator_.get_params(), "data_sha256": self.estimator_.data_sha256_,
                 "scores": self.estimator_.scores(),
                 "features": {"n_tactile_components": f.n_tactile_components, "n_fingers": f.n_fingers,
-                             "taxels_per_finger": f.taxels_per_finger}}
+                             "taxels_per_finger": f.taxels_per_finger, "stiffness": "ln K (K in N/m)"}}
         info.update(meta or {})
         return save_arrays(path, arrays, kind=KIND, version=FORMAT_VERSION, meta=info)
 

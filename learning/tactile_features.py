@@ -3,7 +3,9 @@
 The feature vector of a grasp is ``X = (K_1..K_F, L_1..L_F, S_1..S_k)`` (:class:`FeatureLayout`,
 F = 3 fingers, k = 8 tactile components: 14 numbers):
 
-- ``K`` (n, F): object-level grasp stiffness at each fingertip, N/m;
+- ``K`` (n, F): object-level grasp stiffness at each fingertip, N/m, entering as ``ln K``: a
+  stiffness is a scale (the grasps of a 10 g and a 150 g object differ by a factor, not by an
+  offset), and in ``ln K`` a component's spread is a relative one at every load;
 - ``L`` (n, F): rest lengths, the distance of each fingertip to the virtual-frame centre, m;
 - ``S`` (n, F * taxels) raw tactile readings (sensor units, 19 taxels a finger: 57 numbers),
   reduced to k components by :class:`TactilePCA`.
@@ -174,7 +176,8 @@ class FeatureLayout:
 
 
 class GraspFeatures:
-    """Raw ``(K, L, S)`` -> normalised ``X`` (n, 2F + k): tactile PCA, then min-max to [-1, 1].
+    """Raw ``(K, L, S)`` -> normalised ``X`` (n, 2F + k): ``ln K``, ``L`` and the tactile PCA, then
+    min-max to [-1, 1].
 
     Fitted on stable training grasps only (the seed's one-class setting). State: ``pca_``
     (:class:`TactilePCA`) and ``normaliser_`` (:class:`MinMaxNormaliser` over all of X).
@@ -195,6 +198,8 @@ class GraspFeatures:
         K = as_matrix(K, f"{what} K (stiffness, N/m)", n_features=F)
         L = as_matrix(L, f"{what} L (rest lengths, m)", n_features=F)
         S = as_matrix(S, f"{what} S (raw tactile)", n_features=p)
+        if not np.all(K > 0):
+            raise InputError(f"{what} K (stiffness, N/m): expected positive stiffnesses, got a minimum of {K.min()!r}")
         if not K.shape[0] == L.shape[0] == S.shape[0]:
             raise InputError(f"{what}: K, L and S must have the same number of rows, got "
                              f"{K.shape[0]}, {L.shape[0]} and {S.shape[0]}")
@@ -204,7 +209,7 @@ class GraspFeatures:
         """Fit on stable grasps: ``K`` (n, F) N/m, ``L`` (n, F) m, ``S`` (n, F * taxels) raw."""
         K, L, S = self._blocks(K, L, S, "GraspFeatures.fit")
         self.pca_ = TactilePCA(self.n_tactile_components).fit(S)
-        self.normaliser_ = MinMaxNormaliser().fit(np.hstack([K, L, self.pca_.transform(S)]))
+        self.normaliser_ = MinMaxNormaliser().fit(np.hstack([np.log(K), L, self.pca_.transform(S)]))
         return self
 
     def _check_fitted(self) -> None:
@@ -215,12 +220,12 @@ class GraspFeatures:
         """Normalised features ``X`` (n, 2F + k) of raw ``K`` (n, F), ``L`` (n, F), ``S`` (n, F * taxels)."""
         self._check_fitted()
         K, L, S = self._blocks(K, L, S, "GraspFeatures.transform")
-        return self.normaliser_.transform(np.hstack([K, L, self.pca_.transform(S)]))
+        return self.normaliser_.transform(np.hstack([np.log(K), L, self.pca_.transform(S)]))
 
     def stiffness_to_physical(self, K_norm) -> np.ndarray:
-        """Normalised stiffness (n, F) -> N/m (n, F)."""
+        """Normalised stiffness (n, F) -> N/m (n, F) (``exp`` of the de-normalised ``ln K``)."""
         self._check_fitted()
-        return self.normaliser_.inverse_transform(K_norm, self.layout.k_dims)
+        return np.exp(self.normaliser_.inverse_transform(K_norm, self.layout.k_dims))
 
     def rest_length_to_physical(self, L_norm) -> np.ndarray:
         """Normalised rest lengths (n, F) -> m (n, F)."""

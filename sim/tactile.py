@@ -30,9 +30,16 @@ fingertip exerts on the object; the skin is dragged by ``−F_t``) and slip velo
   under smooth creep well below ``v_s``, a fraction ``c_s`` once the contact slides) and
   ``ξ_P, ξ_H ~ N(0, 1)`` per fingertip; and a vibration ``V_e = c_v |v| ξ_e``, ``ξ_e ~ N(0, 1)``
   per electrode;
-- reading ``E_e = S tanh((G (P_e (1 + λ ξ_P) + h H_e (1 + λ ξ_H)) + V_e) / S) + ε_e``,
-  ``ε_e ~ N(0, σ_noise²)``:
-  gain ``G`` (counts/N), shear gain ``h``, soft saturation ``S``, sensor noise ``σ_noise``.
+- reading ``E_e = c(G (P_e (1 + λ ξ_P) + h H_e (1 + λ ξ_H)) + V_e) + ε_e``, ``ε_e ~ N(0, σ_noise²)``,
+  with the compressive electrode response ``c(x) = A sign(x) ln(1 + |x| / A)``
+  (:func:`compress`): gain ``G`` (counts/N), shear gain ``h``, compression scale ``A``, sensor
+  noise ``σ_noise``.
+
+**Compressive response.** A BioTac electrode's impedance grows as the fluid layer over it thins,
+and the layer thins less and less per newton as the skin closes onto the core, so the reading is
+sublinear in the pressure: ``c`` has unit slope at no load (the noise floor and the light
+contacts keep their resolution) and each doubling of a strong pressure adds about ``A ln 2``
+counts.
 
 Readings are electrode impedance changes from the untouched state, in ADC counts (the
 BioTac's 12-bit scale). A fingertip out of contact reads noise only. A reading is (57,):
@@ -75,11 +82,11 @@ class BioTacConfig:
     vibration_counts_per_mps: float = 3000.0  # c_v
     stick_slip: float = 0.6                 # c_s, relative force fluctuation of a sliding contact
     stick_slip_speed_mps: float = 0.003     # v_s
-    saturation_counts: float = 3500.0       # S
+    compression_counts: float = 100.0       # A
     noise_counts: float = 3.0               # σ_noise
 
     def __post_init__(self) -> None:
-        for name in ("gain_counts_per_n", "sigma0_rad", "slip_speed_scale_mps", "saturation_counts",
+        for name in ("gain_counts_per_n", "sigma0_rad", "slip_speed_scale_mps", "compression_counts",
                      "stick_slip_speed_mps"):
             require(getattr(self, name) > 0, name, "a positive number", getattr(self, name))
         for name in ("sigma_growth_rad", "shear_gain", "slip_shift", "vibration_counts_per_mps", "stick_slip",
@@ -126,9 +133,23 @@ def electrode_patterns(sites: np.ndarray, normal_force: float, direction, tangen
 
 def electrode_response(sites: np.ndarray, normal_force: float, direction, tangential_force, slip_velocity,
                        config: BioTacConfig = BioTacConfig()) -> np.ndarray:
-    """Noise-free ``G (P_e + h H_e)`` (19,) in counts, before vibration, saturation and noise."""
+    """Noise-free ``G (P_e + h H_e)`` (19,) in counts, before vibration, compression and noise."""
     pressure, shear = electrode_patterns(sites, normal_force, direction, tangential_force, slip_velocity, config)
     return pressure + shear
+
+
+def compress(x, config: BioTacConfig = BioTacConfig()) -> np.ndarray:
+    """The electrode response ``A sign(x) ln(1 + |x| / A)`` of linear counts ``x`` (any shape)."""
+    a = config.compression_counts
+    x = np.asarray(x, dtype=float)
+    return np.sign(x) * a * np.log1p(np.abs(x) / a)
+
+
+def decompress(values, config: BioTacConfig = BioTacConfig()) -> np.ndarray:
+    """The inverse of :func:`compress`: linear counts of electrode values (any shape)."""
+    a = config.compression_counts
+    values = np.asarray(values, dtype=float)
+    return np.sign(values) * a * np.expm1(np.abs(values) / a)
 
 
 def stick_slip_level(slip_velocity, config: BioTacConfig = BioTacConfig()) -> float:
@@ -170,7 +191,7 @@ class BioTacArray:
                 level = stick_slip_level(c.slip_velocity, cfg)
                 raw = (pressure * (1.0 + level * jolt[0]) + shear * (1.0 + level * jolt[1])
                        + cfg.vibration_counts_per_mps * float(np.linalg.norm(c.slip_velocity)) * vib)
-                values = cfg.saturation_counts * np.tanh(raw / cfg.saturation_counts)
+                values = compress(raw, cfg)
             else:
                 values = np.zeros(N_ELECTRODES)
             out[f * N_ELECTRODES:(f + 1) * N_ELECTRODES] = values + noise

@@ -12,7 +12,7 @@ from learning.tactile_features import GraspFeatures
 def pipe():
     rng = np.random.default_rng(0)
     L = rng.uniform(0.03, 0.05, (400, 3))
-    K = 2000.0 * (L - 0.03) + 20.0 + rng.normal(0, 2.0, (400, 3))  # wider grasps were held stiffer
+    K = 20.0 * np.exp(50.0 * (L - 0.03) + rng.normal(0, 0.05, (400, 3)))  # wider grasps were held stiffer
     S = rng.normal(0, 10.0, (400, 57)) + 100.0 * K[:, :1]
     return StabilityPipeline(GraspFeatures(8), StabilityEstimator(n_components=2, random_state=0)).fit(K, L, S)
 
@@ -22,9 +22,11 @@ def test_block_format_and_gmr_stiffness_follows_the_rest_lengths(pipe):
     assert small["model"] == "gmm-stability" and set(small) == {"model", "rest_length_m", "stiffness"}
     assert len(small["rest_length_m"]) == 3 == len(small["stiffness"])
     assert np.all(np.array(big["rest_length_m"]) > np.array(small["rest_length_m"]))
-    # the synthetic model says K ~ 2000 (L - 0.03) + 20: GMR with the tactile part marginalised follows it
-    L = np.array(big["rest_length_m"])
-    np.testing.assert_allclose(big["stiffness"], 2000.0 * (L - 0.03) + 20.0, rtol=0.15)
+    # the synthetic model says ln K ~ ln 20 + 50 (L - 0.03): GMR (in ln K) with the tactile part
+    # marginalised follows it
+    for block in (small, big):
+        L = np.array(block["rest_length_m"])
+        np.testing.assert_allclose(block["stiffness"], 20.0 * np.exp(50.0 * (L - 0.03)), rtol=0.15)
 
 
 def test_rest_lengths_are_the_preshape_distances_minus_the_squeeze():

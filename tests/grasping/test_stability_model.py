@@ -31,7 +31,7 @@ def test_train_and_evaluate_on_the_tiny_dataset(data):
     for entry in stripped["sets"].values():
         for value in entry.values():
             assert not (isinstance(value, dict) and "curve" in value)
-    assert np.isfinite(pipe.score_samples(*[np.zeros((1, 3)), np.full((1, 3), 0.04), np.zeros((1, 57))])).all()
+    assert np.isfinite(pipe.score_samples(*[np.full((1, 3), 20.0), np.full((1, 3), 0.04), np.zeros((1, 57))])).all()
 
 
 def test_config_checks():

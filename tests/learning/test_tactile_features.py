@@ -71,6 +71,18 @@ def test_grasp_features_fit_transform_and_arrays():
     np.testing.assert_array_equal(again.transform(K, L, S), X)
 
 
+def test_stiffness_enters_as_its_logarithm():
+    # K spans 10-160 N/m: doubling it moves the feature by the same amount at every load
+    K = np.repeat(np.array([[10.0], [20.0], [40.0], [80.0], [160.0]]), 3, axis=1)
+    L = np.full((5, 3), 0.04) + np.arange(5)[:, None] * 1e-3
+    feats = GraspFeatures(n_tactile_components=2).fit(K, L, _tactile(5))
+    k = feats.transform(K, L, _tactile(5))[:, 0]
+    np.testing.assert_allclose(k, [-1.0, -0.5, 0.0, 0.5, 1.0])
+    np.testing.assert_allclose(feats.stiffness_to_physical(np.zeros((1, 3))), [[40.0, 40.0, 40.0]])
+    with pytest.raises(InputError, match="positive stiffnesses"):
+        feats.transform(np.zeros((1, 3)), L[:1], _tactile(1))
+
+
 @pytest.mark.parametrize("call", [
     lambda: TactilePCA(8).fit(np.zeros((5, 57))),                # fewer samples than components
     lambda: TactilePCA(0).fit(np.zeros((20, 57))),
@@ -78,8 +90,9 @@ def test_grasp_features_fit_transform_and_arrays():
     lambda: TactilePCA(2).fit(np.random.default_rng(0).normal(size=(9, 4))).transform(np.zeros((3, 5))),
     lambda: MinMaxNormaliser().transform(np.zeros((2, 2))),      # not fitted
     lambda: MinMaxNormaliser.from_parameters([0.0, 1.0], [1.0, 0.0]),
-    lambda: GraspFeatures().fit(np.zeros((20, 3)), np.zeros((20, 3)), np.zeros((20, 56))),
-    lambda: GraspFeatures().fit(np.zeros((20, 3)), np.zeros((19, 3)), np.zeros((20, 57))),
+    lambda: GraspFeatures().fit(np.ones((20, 3)), np.zeros((20, 3)), np.zeros((20, 56))),
+    lambda: GraspFeatures().fit(np.ones((20, 3)), np.zeros((19, 3)), np.zeros((20, 57))),
+    lambda: GraspFeatures().fit(-np.ones((20, 3)), np.zeros((20, 3)), np.zeros((20, 57))),
     lambda: GraspFeatures.from_arrays({}),
 ])
 def test_bad_inputs_raise(call):

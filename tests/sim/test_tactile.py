@@ -3,8 +3,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sim.tactile import (ELECTRODES, N_ELECTRODES, BioTacArray, BioTacConfig, electrode_patterns, electrode_response,
-                         electrode_sites, stick_slip_level)
+from sim.tactile import (ELECTRODES, N_ELECTRODES, BioTacArray, BioTacConfig, compress, decompress, electrode_patterns,
+                         electrode_response, electrode_sites, stick_slip_level)
 
 PAD = np.array([1.0, 0.0, 0.0])  # pad normal along +x, up along +z
 
@@ -61,10 +61,27 @@ def test_array_reading_is_57_values_seeded_noisy_and_slip_adds_chatter():
     assert ra.shape == (57,)
     np.testing.assert_array_equal(ra, rb)
     assert np.std(ra[19:38]) < 4 * BioTacConfig().noise_counts  # no contact: noise only
-    assert ra[0] > 300 and ra[38] > 150
+    # the centre electrodes read the compressed G F_n (1 N and 0.5 N) up to the noise
+    g = BioTacConfig().gain_counts_per_n
+    assert abs(ra[0] - compress(g * 1.0)) < 4 * BioTacConfig().noise_counts
+    assert abs(ra[38] - compress(g * 0.5)) < 4 * BioTacConfig().noise_counts
     steady = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4))] * 3)[:19] for _ in range(30)])
     slip = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4), slip=(0, 0, -0.03))] * 3)[:19] for _ in range(30)])
     assert slip.std(axis=0).mean() > 5 * steady.std(axis=0).mean()
+
+
+def test_compressive_response_is_odd_unit_slope_at_zero_and_sublinear():
+    cfg = BioTacConfig()
+    x = np.array([-4000.0, -400.0, -1.0, 0.0, 1e-3, 30.0, 400.0, 800.0, 4000.0])
+    c = compress(x, cfg)
+    np.testing.assert_allclose(c, -compress(-x, cfg))
+    assert np.all(np.diff(c) > 0)
+    assert compress(1e-3, cfg) == pytest.approx(1e-3, rel=1e-3)  # slope 1 at no load
+    A = cfg.compression_counts
+    assert compress(A, cfg) == pytest.approx(A * np.log(2.0))  # |x| = A
+    # a doubling of a strong pressure adds about A ln 2, not the doubled reading
+    assert compress(80 * A, cfg) - compress(40 * A, cfg) == pytest.approx(A * np.log(2), rel=0.02)
+    np.testing.assert_allclose(decompress(c, cfg), x, atol=1e-9, rtol=1e-12)
 
 
 def test_stick_slip_needs_sliding_and_makes_the_whole_pattern_fluctuate():
@@ -80,7 +97,8 @@ def test_stick_slip_needs_sliding_and_makes_the_whole_pattern_fluctuate():
     # a sliding contact: the pressure and shear patterns swing by c_s of their values, reading to reading,
     # on top of the per-electrode vibration c_v |v|
     a = BioTacArray(np.array([PAD, PAD, PAD]), config=cfg, seed=5)
-    sliding = np.array([a.read([_contact(1.0, ft=(0, 0, 0.4), slip=slip)] * 3)[:19] for _ in range(400)])
+    # (the readings are compressed; the fluctuation is checked in linear counts)
+    sliding = decompress(np.array([a.read([_contact(1.0, ft=(0, 0, 0.4), slip=slip)] * 3)[:19] for _ in range(400)]), cfg)
     lam = stick_slip_level(slip, cfg)
     expected = np.sqrt((lam * pressure) ** 2 + (lam * shear) ** 2 + (cfg.vibration_counts_per_mps * 0.02) ** 2)
     np.testing.assert_allclose(sliding.std(axis=0)[[0, 1, 5, 15]], expected[[0, 1, 5, 15]], rtol=0.15)

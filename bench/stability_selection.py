@@ -1,0 +1,136 @@
+"""How the tactile response, the stiffness feature and ``reg_covar`` were chosen (seed 002).
+
+    python bench/stability_selection.py --data DIR [--json]
+
+``DIR`` is a ``tactile`` dataset. Its trials store what the sensor was given (per-fingertip normal
+force, contact normal, friction force and slip velocity), so they are re-read here with other
+electrode responses (``compression_counts`` A of :func:`sim.tactile.compress`; ``linear`` is A =
+1e9, i.e. no compression within the data) and each reading is scored with the stiffness feature
+``ln K`` (the library's) or ``K`` (the features before this choice) and two ``reg_covar`` values.
+
+The selection criterion uses the **training objects only**: leave one training object out
+(cola-can, food-box, box; the training split's trials), fit the GMM on the other two, and score
+the left-out object's stable and unstable samples: ROC AUC and the best TPR at FPR <= 10 %
+(the issue's target, on an object the model has not seen), averaged over the three. The unseen
+cup's figures (the model fitted on all training trials, no threshold) are printed next to them
+for reference; they did not take part in the choice.
+
+The re-read takes the pad normals from the first sample's fingertip positions (the hand's own
+normals come from the preshape placement 1 mm further out), so the readings differ slightly from
+those the job writes with the same A.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from grasping.stability_data import Trial, frames, load_trials, split_trials  # noqa: E402
+from learning.roc import auc, roc_from_scores  # noqa: E402
+from learning.stability import StabilityEstimator  # noqa: E402
+from learning.stability_pipeline import StabilityPipeline  # noqa: E402
+from learning.tactile_features import GraspFeatures  # noqa: E402
+from sim.tactile import BioTacArray, BioTacConfig  # noqa: E402
+
+RESPONSES = {"A=10": 10.0, "A=30": 30.0, "A=100": 100.0, "linear": 1e9}
+LINEAR_K_SCALE = 100.0  # K enters as ln(exp(K / 100)) = K / 100: the min-max map makes that K itself
+
+
+def reread(trials: list[Trial], compression: float) -> list[Trial]:
+    """The trials with ``S`` recomputed from the stored contacts under ``compression_counts``."""
+    cfg = BioTacConfig(compression_counts=compression)
+    out = []
+    for t in trials:
+        a = dict(t.arrays)
+        pads = -np.asarray(a["fingertips"][0], dtype=float)
+        pads[:, 2] = 0.0
+        sensor = BioTacArray(pads / np.linalg.norm(pads, axis=1, keepdims=True), config=cfg,
+                             seed=int(t.meta["sensor_seed"]))
+        S = np.empty_like(a["S"])
+        for i in range(S.shape[0]):
+            S[i] = sensor.read([types.SimpleNamespace(normal_force_n=a["normal_force"][i, f],
+                                                      normal=a["contact_normal"][i, f],
+                                                      tangential_force=a["friction_force"][i, f],
+                                                      slip_velocity=a["slip_velocity"][i, f]) for f in range(3)])
+        a["S"] = S
+        out.append(Trial(t.meta, a))
+    return out
+
+
+def _blocks(trials, which: str, stride: int, log_k: bool):
+    K, L, S = frames(trials, which, stride)
+    return (K if log_k else np.exp(K / LINEAR_K_SCALE)), L, S
+
+
+def _fit(trials, reg: float, log_k: bool) -> StabilityPipeline:
+    est = StabilityEstimator(n_components="bic", max_components=20, reg_covar=reg, threshold_bounds="none",
+                             random_state=0)
+    return StabilityPipeline(GraspFeatures(8), est).fit(*_blocks(trials, "positive", 10, log_k),
+                                                          unstable=_blocks(trials, "unstable", 1, log_k))
+
+
+def _roc(pipe, trials, log_k: bool) -> tuple[float, float]:
+    pos = pipe.score_samples(*_blocks(trials, "positive", 10, log_k))
+    neg = pipe.score_samples(*_blocks(trials, "unstable", 1, log_k))
+    fpr, tpr, _ = roc_from_scores(pos, neg)
+    return auc(fpr, tpr), float(tpr[fpr <= 0.10].max())
+
+
+def evaluate(parts: dict, reg: float, log_k: bool) -> dict:
+    train = parts["train"]
+    loo = {}
+    for obj in ("cola-can", "food-box", "box"):
+        pipe = _fit([t for t in train if t.object != obj], reg, log_k)
+        a, b = _roc(pipe, [t for t in train if t.object == obj], log_k)
+        loo[obj] = {"auc": round(a, 4), "best_tpr_at_fpr_0.10": round(b, 4)}
+    cup_auc, cup_b10 = _roc(_fit(train, reg, log_k), parts["unseen"], log_k)
+    return {"loo": loo, "loo_auc_mean": round(float(np.mean([v["auc"] for v in loo.values()])), 4),
+            "loo_best_tpr_at_fpr_0.10_mean": round(float(np.mean([v["best_tpr_at_fpr_0.10"] for v in loo.values()])), 4),
+            "cup_auc": round(cup_auc, 4), "cup_best_tpr_at_fpr_0.10": round(cup_b10, 4)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", required=True, help="tactile dataset folder")
+    ap.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    trials = load_trials(args.data)
+    rows = []
+    try:
+        from tqdm import tqdm
+    except ImportError:  # tqdm is optional here
+        def tqdm(x, **_):
+            return x
+    grid = [(r, k, reg) for r in RESPONSES for k in (True, False) for reg in (0.01, 0.05)]
+    parts_of = {}
+    for name, k, reg in tqdm(grid, desc="variants", disable=args.json):
+        if name not in parts_of:
+            parts_of[name] = split_trials(reread(trials, RESPONSES[name]), 0)
+        rows.append({"response": name, "stiffness": "ln K" if k else "K", "reg_covar": reg,
+                     **evaluate(parts_of[name], reg, k)})
+    best = max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"])
+    out = {"rows": rows, "chosen": {k: best[k] for k in ("response", "stiffness", "reg_covar")},
+           "seconds": round(time.perf_counter() - t0, 1)}
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for r in rows:
+            print(f"{r['response']:7s} {r['stiffness']:5s} reg {r['reg_covar']:.2f}  leave-one-object-out AUC "
+                  f"{r['loo_auc_mean']:.3f} TPR@10% {r['loo_best_tpr_at_fpr_0.10_mean']:.3f} | cup AUC "
+                  f"{r['cup_auc']:.3f} TPR@10% {r['cup_best_tpr_at_fpr_0.10']:.3f}")
+        print("chosen by the leave-one-object-out TPR at FPR <= 10 %:", out["chosen"], f"({out['seconds']} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
