@@ -19,13 +19,14 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.io import read_json
+from sim.tactile import BioTacConfig
 
 UNSEEN_OBJECT = "cup"
 HOLDOUT_OBJECTS = ("cola-can", "food-box", "box")
@@ -65,10 +66,25 @@ def load_trials(root: str | Path) -> list[Trial]:
                 arrays = {k: data[k] for k in data.files}
         except Exception as exc:
             raise InputError(f"cannot read trial arrays ({exc.__class__.__name__})", source=str(npz)) from None
-        trials.append(Trial(json.loads(meta.read_text()), arrays))
+        info = json.loads(meta.read_text())
+        _check_sensor(info, meta)
+        trials.append(Trial(info, arrays))
     if not trials:
         raise InputError("holds no finished trials", source=str(split))
     return trials
+
+
+def _check_sensor(info: dict, path: Path) -> None:
+    """Refuse a trial whose readings come from another tactile model than :class:`BioTacConfig`'s."""
+    expected = asdict(BioTacConfig())
+    got = info.get("sensor")
+    if got != expected:
+        diff = ("missing (written before the sensor model was recorded)" if not isinstance(got, dict) else
+                ", ".join(f"{k} {got.get(k)!r} (expected {v!r})" for k, v in expected.items() if got.get(k) != v)
+                or f"keys {sorted(got)} (expected {sorted(expected)})")
+        raise InputError(f"field 'sensor': the readings come from another tactile sensor model: {diff}; "
+                         "regenerate the dataset with 'graspchain dataset generate datasets/tactile.toml --out DIR'",
+                         source=str(path))
 
 
 def split_trials(trials: list[Trial], seed: int = 0, unseen: str = UNSEEN_OBJECT,

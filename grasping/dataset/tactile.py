@@ -22,7 +22,8 @@ A trial (see :mod:`grasping.tactile_trial`):
 
 Files of an item: ``trial.npz`` (arrays of :data:`grasping.tactile_trial.SAMPLE_FIELDS`, one
 row per sample, written byte-for-byte deterministically) and ``trial.json`` (the trial's
-parameters and outcome). Labels are physical (:func:`grasping.tactile_trial.physical_labels`):
+parameters and outcome, and under ``sensor`` the tactile model's constants,
+:class:`sim.tactile.BioTacConfig`, so that readings of another sensor model are recognised). Labels are physical (:func:`grasping.tactile_trial.physical_labels`):
 1 stable, 0 unstable (lost within 0.5 s, or slipping with more than 3 mm of slip), 2 transient
 (a brief slip that stops within 3 mm).
 """
@@ -31,7 +32,7 @@ from __future__ import annotations
 
 import io
 import zipfile
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -41,6 +42,7 @@ from grasping.tactile_trial import StiffnessSchedule, minimal_stable_stiffness, 
 from sim.hands.impedance import Preshape
 from sim.hands.impedance_grasp import GraspSetup, build_grasp
 from sim.objects import get
+from sim.tactile import BioTacConfig
 from sim.world import World, WorldConfig
 
 __all__ = ["TactileJob", "make_item", "make_context", "trial_plan", "npz_bytes", "NEGATIVE_KINDS"]
@@ -181,7 +183,8 @@ def make_item(spec: TactileJob, index: int, world: World) -> dict[str, bytes]:
     schedule = None if loading else StiffnessSchedule((k0, k0, k0), spec.duration_s, spec.ramp_to,
                                                       spec.stiffness_noise, seed=schedule_seed)
     world.reset(seed=index)
-    grasp = build_grasp(world, setup)
+    sensor = BioTacConfig()
+    grasp = build_grasp(world, setup, sensor_config=sensor)
     record = record_trial(world, grasp, spec.duration_s, spec.sample_hz, schedule=schedule,
                           mass_rate_kgps=spec.loading_rate_per_s * plan["nominal_mass_kg"] if loading else 0.0)
     labels = record.arrays["label"]
@@ -190,7 +193,8 @@ def make_item(spec: TactileJob, index: int, world: World) -> dict[str, bytes]:
             "rest_length_m": record.arrays["L"][0].tolist() if record.n else None,
             "samples": record.n, "stable_samples": int(np.sum(labels == 1)),
             "unstable_samples": int(np.sum(labels == 0)), "lost": record.lost,
-            "lost_at_s": record.lost_at_s, "sensor_seed": sensor_seed, "schedule_seed": schedule_seed,
+            "lost_at_s": record.lost_at_s, "sensor_seed": sensor_seed, "sensor": asdict(sensor),
+            "schedule_seed": schedule_seed,
             "label_rule": "1 stable; 0 unstable: lost within 0.5 s, or slip >= 2 mm/s (0.1 s window) with > 3 mm "
                           "of slip; 2 transient: brief slip under 3 mm"}
     return {"trial.npz": npz_bytes(record.arrays), "trial.json": dumps_json(meta).encode()}

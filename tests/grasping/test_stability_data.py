@@ -1,8 +1,12 @@
+import json
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
 from graspchain.errors import InputError
 from grasping.stability_data import Trial, frames, load_trials, split_trials
+from sim.tactile import BioTacConfig
 
 
 def _trial(obj, w, labels, contacts=None, positive=True):
@@ -41,3 +45,28 @@ def test_frames_pick_labels_and_skip_transients_and_lost_contact():
 def test_load_refuses_a_folder_that_is_not_a_tactile_dataset(tmp_path):
     with pytest.raises(InputError, match="not a tactile dataset"):
         load_trials(tmp_path)
+
+
+def _dataset(root, sensor):
+    folder = root / "trials" / "000000"
+    folder.mkdir(parents=True)
+    (root / "job.json").write_text(json.dumps({"kind": "tactile", "spec": {}}))
+    np.savez(folder / "trial.npz", label=np.ones(2, dtype=np.int8))
+    meta = {"object": "box", "weight_index": 0, "positive": True}
+    if sensor is not None:
+        meta["sensor"] = sensor
+    (folder / "trial.json").write_text(json.dumps(meta))
+    return folder / "trial.json"
+
+
+def test_load_refuses_readings_of_another_sensor_model(tmp_path):
+    ok = asdict(BioTacConfig())
+    _dataset(tmp_path / "ok", ok)
+    assert load_trials(tmp_path / "ok")[0].meta["sensor"] == ok
+    path = _dataset(tmp_path / "linear", {**ok, "compression_counts": 1e9})
+    with pytest.raises(InputError, match="field 'sensor'.*compression_counts") as err:
+        load_trials(tmp_path / "linear")
+    assert str(path) in str(err.value)
+    _dataset(tmp_path / "old", None)
+    with pytest.raises(InputError, match="missing"):
+        load_trials(tmp_path / "old")
