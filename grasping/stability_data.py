@@ -56,6 +56,7 @@ def load_trials(root: str | Path) -> list[Trial]:
         raise InputError("is not a tactile dataset (expected a job.json of kind 'tactile'; generate one with "
                          "'graspchain dataset generate datasets/tactile.toml --out DIR')", source=str(root))
     split = root / job.get("spec", {}).get("split", "trials")
+    sensor = asdict(BioTacConfig())
     trials = []
     for folder in sorted(split.glob("[0-9]" * 6)):
         npz, meta = folder / "trial.npz", folder / "trial.json"
@@ -67,16 +68,16 @@ def load_trials(root: str | Path) -> list[Trial]:
         except Exception as exc:
             raise InputError(f"cannot read trial arrays ({exc.__class__.__name__})", source=str(npz)) from None
         info = json.loads(meta.read_text())
-        _check_sensor(info, meta)
+        _check_sensor(info, sensor, meta)
         trials.append(Trial(info, arrays))
     if not trials:
         raise InputError("holds no finished trials", source=str(split))
     return trials
 
 
-def _check_sensor(info: dict, path: Path) -> None:
-    """Refuse a trial whose readings come from another tactile model than :class:`BioTacConfig`'s."""
-    expected = asdict(BioTacConfig())
+def _check_sensor(info: dict, expected: dict, path: Path) -> None:
+    """Refuse a trial whose readings come from another tactile model than ``expected`` (the
+    library's :class:`BioTacConfig` as a dict)."""
     got = info.get("sensor")
     if got != expected:
         diff = ("missing (written before the sensor model was recorded)" if not isinstance(got, dict) else

@@ -23,9 +23,10 @@ A trial (see :mod:`grasping.tactile_trial`):
 Files of an item: ``trial.npz`` (arrays of :data:`grasping.tactile_trial.SAMPLE_FIELDS`, one
 row per sample, written byte-for-byte deterministically) and ``trial.json`` (the trial's
 parameters and outcome, and under ``sensor`` the tactile model's constants,
-:class:`sim.tactile.BioTacConfig`, so that readings of another sensor model are recognised). Labels are physical (:func:`grasping.tactile_trial.physical_labels`):
-1 stable, 0 unstable (lost within 0.5 s, or slipping with more than 3 mm of slip), 2 transient
-(a brief slip that stops within 3 mm).
+:class:`sim.tactile.BioTacConfig`, so that readings of another sensor model are recognised).
+Labels are physical (:func:`grasping.tactile_trial.physical_labels`): 1 stable, 0 unstable
+(lost within 0.5 s, or slipping with more than 3 mm of slip), 2 transient (a brief slip that
+stops within 3 mm).
 """
 
 from __future__ import annotations
