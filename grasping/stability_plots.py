@@ -102,12 +102,12 @@ def plot_adaptation_path(pipe, log: list, folder, name: str = "stability_adaptat
     plt = _plt()
     lay = pipe.layout
     dims = [lay.l_dims[0], lay.k_dims[0]]
-    norm = pipe.features_.normaliser_
+    feats = pipe.features_
     xs = ys = np.linspace(-1.5, 1.5, 150)
     dens = _marginal_density(pipe, dims, xs, ys)
-    lo, up = norm.lower_[dims], norm.upper_[dims]
-    px = lo[0] + (xs + 1) * (up[0] - lo[0]) / 2
-    py = np.exp(lo[1] + (ys + 1) * (up[1] - lo[1]) / 2)  # the K feature is ln K
+    # the features' own maps back to metres and N/m (finger 1's column)
+    px = feats.rest_length_to_physical(np.repeat(xs[:, None], lay.n_fingers, axis=1))[:, 0]
+    py = feats.stiffness_to_physical(np.repeat(ys[:, None], lay.n_fingers, axis=1))[:, 0]
     fig, ax = plt.subplots(figsize=(5.4, 4.4))
     ax.contour(px * 1000, py, np.log(dens + 1e-12), levels=12, cmap="viridis", linewidths=0.8)
     explored = False
