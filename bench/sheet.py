@@ -73,15 +73,16 @@ def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: i
     return out
 
 
-def rotation_table(runs: int, seed: int = 0) -> dict:
+def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
     from grasping.cli.sheet import rotation_json
-    from grasping.rotation import optimise_rotation
+    from grasping.rotation import SafeBOSettings, optimise_rotation
     from sim.objects import get
 
     out = {}
     for pocket in range(1, 7):
         spec = get("pocket-box").replace(pocket=pocket)
-        rows = [rotation_json(optimise_rotation(spec, seed=seed * 100 + 10 * pocket + k)) for k in range(runs)]
+        rows = [rotation_json(optimise_rotation(spec, seed=seed * 100 + 10 * pocket + k,
+                                                settings=settings or SafeBOSettings())) for k in range(runs)]
         out[str(pocket)] = rows
         print(f"  pocket {pocket}: " + ", ".join(f"{'ok' if r['success'] else 'no'} {r['trials']} trials "
                                                   f"{r['falls']} falls {r['caught']} caught" for r in rows),
@@ -89,9 +90,9 @@ def rotation_table(runs: int, seed: int = 0) -> dict:
     return out
 
 
-def combined_table(models, objects, trials: int, seed: int = 0) -> dict:
+def combined_table(models, objects, trials: int, seed: int = 0, settings=None) -> dict:
     from grasping.cli.sheet import rotation_json
-    from grasping.rotation import optimise_rotation
+    from grasping.rotation import SafeBOSettings, optimise_rotation
     from grasping.sheet import episode, to_json
     from sim.objects import get
 
@@ -104,7 +105,7 @@ def combined_table(models, objects, trials: int, seed: int = 0) -> dict:
             row = to_json(r)
             success = r.success
             if r.success:
-                run = optimise_rotation(get(name), seed=s)
+                run = optimise_rotation(get(name), seed=s, settings=settings or SafeBOSettings())
                 row["rotation"] = rotation_json(run)
                 success = run.success and run.falls == 0
             row["combined_success"] = bool(success)
@@ -148,6 +149,8 @@ def main(argv=None) -> int:
     ap.add_argument("--models", default="trained/sheet")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--plot", default="")
+    ap.add_argument("--no-set-down", action="store_true",
+                    help="safe BO without the seed's set-down on the table (the rotation alone must meet the stop rule)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     parts = [p for p in args.parts.split(",") if p]
@@ -177,18 +180,23 @@ def main(argv=None) -> int:
                             seed=args.seed)
         out["baseline"] = {"objects": bl, "success": sum(v["successes"] for v in bl.values())
                            / (len(bl) * args.baseline_trials)}
+    from grasping.rotation import SafeBOSettings
+
+    settings = SafeBOSettings(set_down_window_deg=None) if args.no_set_down else SafeBOSettings()
+    out["set_down_window_deg"] = settings.set_down_window_deg
     if "table4" in parts:
-        t4 = rotation_table(args.rotation_runs, seed=args.seed)
+        t4 = rotation_table(args.rotation_runs, seed=args.seed, settings=settings)
         trials = [r["trials"] for runs in t4.values() for r in runs]
         out["table4"] = {"pockets": t4, "falls": int(sum(r["falls"] for runs in t4.values() for r in runs)),
                          "caught_slides": int(sum(r["caught"] for runs in t4.values() for r in runs)),
                          "successes": int(sum(r["success"] for runs in t4.values() for r in runs)),
+                         "finished_by_set_down": int(sum(r["finished_by_set_down"] for runs in t4.values() for r in runs)),
                          "runs": len(trials), "median_trials": float(np.median(trials))}
         if args.plot:
             plot_bo(t4, Path(args.plot))
             out["plots"] = [args.plot]
     if "table5" in parts:
-        t5 = combined_table(models, TEST_OBJECTS, args.combined_trials, seed=args.seed)
+        t5 = combined_table(models, TEST_OBJECTS, args.combined_trials, seed=args.seed, settings=settings)
         out["table5"] = {"objects": t5, "success": sum(v["successes"] for v in t5.values())
                          / (len(t5) * args.combined_trials)}
     out["seconds"] = round(time.perf_counter() - t0, 1)

@@ -34,7 +34,9 @@ from sim.rotation_task import RotationConfig, RotationScene
 class SafeBOSettings:
     """Algorithm 1's constants. ``beta`` multiplies sigma in the bounds (the seed: 60 as printed);
     ``lengthscale_m`` is b (the seed: 7.07 mm); ``signal_std`` the prior std of J in degrees;
-    ``noise_std`` the observation noise sigma_w (the seed: 0.05)."""
+    ``noise_std`` the observation noise sigma_w (the seed: 0.05). ``set_down_window_deg``: a trial
+    whose angle misses 90 by 5 to this many degrees is set on the table (the seed's finish,
+    :func:`set_down_on_table`); ``None`` turns that off (the rotation alone must meet the stop rule)."""
 
     beta: float = 2.0
     lengthscale_m: float = 0.00707
@@ -42,8 +44,12 @@ class SafeBOSettings:
     noise_std: float = 0.05
     max_trials: int = 10
     onset_deg: float = 2.0
+    set_down_window_deg: float | None = 20.0
 
     def __post_init__(self) -> None:
+        if self.set_down_window_deg is not None:
+            require(5.0 < self.set_down_window_deg <= 45.0, "set_down_window_deg",
+                    "an angle in (5, 45] degrees or None", self.set_down_window_deg)
         require(self.beta > 0, "beta", "a positive number", self.beta)
         require(self.lengthscale_m > 0, "lengthscale_m", "a positive length in m", self.lengthscale_m)
         require(self.max_trials >= 1, "max_trials", "a positive integer", self.max_trials)
@@ -106,6 +112,61 @@ class RotationTrial:
     slip_m: float = 0.0
     caught: bool = False
     image_slip_m: float = 0.0
+    set_down: bool = False
+    set_down_theta_deg: float = 0.0
+    true_set_down_theta_deg: float = 0.0
+
+    @property
+    def completed(self) -> bool:
+        """The manipulation reached its goal: the rotation itself gave ``|J - 90| < 5``, or the set-down
+        on the table (:func:`set_down_on_table`) left the measured angle within 5 degrees of 90."""
+        return bool(rotation_stop()(self.J) or (self.set_down and abs(self.set_down_theta_deg - 90.0) < 5.0))
+
+
+TABLE_TOP_Z_M = 0.0  # the workcell's table top (sim.world.TableConfig: top at z = 0)
+
+
+def lowest_point_z(extent: Extent, pinch_xz, theta_rad: float) -> float:
+    """World z (m) of the object's lowest corner after a rotation by ``|theta_rad|`` about the pinch
+    ``(x, z)`` (m, grasp plane), in the sense that lowers its centroid (gravity turned it).
+
+    The object is the rectangle of ``extent`` (measured standing, before the grasp)."""
+    px, pz = float(pinch_xz[0]), float(pinch_xz[1])
+    corners = np.array([[extent.left_x, extent.top_z], [extent.right_x, extent.top_z],
+                        [extent.left_x, extent.bottom_z], [extent.right_x, extent.bottom_z]]) - [px, pz]
+    centroid = np.asarray(extent.centroid) - [px, pz]
+    best = None
+    for sign in (1.0, -1.0):
+        c, s = np.cos(sign * abs(theta_rad)), np.sin(sign * abs(theta_rad))
+        R = np.array([[c, -s], [s, c]])
+        cz = (R @ centroid)[1]
+        if best is None or cz < best[0]:
+            best = (cz, float(np.min((corners @ R.T)[:, 1])))
+    return pz + best[1]
+
+
+def set_down_on_table(scene: RotationScene, gap_m: float, force_n: float, approach_m: float = 0.002,
+                      press_m: float = 0.004, relax: float = 0.0, settle_s: float = 0.8,
+                      tighten_s: float = 0.3) -> None:
+    """The seed's finish (Sec. III-C, last paragraph): an object turned to near 90 degrees is set on
+    the table, whose contact turns it onto its edge; then it is lifted back.
+
+    With the full grip the stage comes down ``gap_m - approach_m`` (``gap_m``: the object's lowest
+    point above the table, from :func:`lowest_point_z`), the squeeze drops to ``force_n`` (the
+    force at which the rotation started, so the pinch can turn), the stage comes down
+    ``approach_m + press_m`` more (the lowest corner meets the table, the contact turns the object
+    about the pinch towards its edge), waits ``settle_s``, grips with the full force again
+    (``tighten_s``) and goes back up to where it started."""
+    first = max(gap_m - approach_m, 0.0)
+    scene.move_gripper_by(-first)
+    scene.set_grip_force(force_n)
+    scene.move_gripper_by(-(gap_m - first + press_m))
+    scene.set_grip_force(relax * force_n)
+    scene.run(settle_s)
+    scene.tighten()
+    scene.run(tighten_s)
+    scene.move_gripper_by(gap_m + press_m)
+    scene.run(0.2)
 
 
 def _held(view, grip_uv, radius_px: float) -> bool:
@@ -118,13 +179,17 @@ def _held(view, grip_uv, radius_px: float) -> bool:
 
 
 def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, latency_s: float | None = None,
-                   slip_stop_m: float = 0.005, config: RotationConfig = RotationConfig(), scene: RotationScene | None = None) -> RotationTrial:
+                   slip_stop_m: float = 0.005, config: RotationConfig = RotationConfig(), scene: RotationScene | None = None,
+                   set_down_window_deg: float | None = None) -> RotationTrial:
     """Set up, grasp at ``a`` (m), loosen until the rotation starts, hold the force, let it settle,
     tighten again and measure (see the module docstring). ``latency_s``: how long the stop command
     takes to reach the actuator (default one camera frame, ``1 / config.camera_rate_hz``).
     ``slip_stop_m``: a slide of the object against the pinch larger than this (side images, on the
     grasp plane) makes the gripper close again at once.
-    ``scene``: a fresh scene to use (closed afterwards); by default one is built for ``spec``."""
+    ``scene``: a fresh scene to use (closed afterwards); by default one is built for ``spec``.
+    ``set_down_window_deg``: when the measured angle misses 90 by 5 degrees or more but by at most
+    this much, the object is set on the table (:func:`set_down_on_table`) and its angle measured
+    again (``None``: never)."""
     latency_s = 1.0 / config.camera_rate_hz if latency_s is None else float(latency_s)
     scene = scene or RotationScene(spec, config, seed=seed)
     a = (float(a[0]), float(a[1]))
@@ -195,11 +260,23 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
         truth = scene.object_state()
         theta_deg = 0.0 if lost else abs(float(np.degrees(theta)))
         J = 0.0 if lost else max(rotation_criterion(np.radians(theta_deg)), 0.0)
-        return RotationTrial(a=a, theta_deg=theta_deg, J=float(J),
-                             true_theta_deg=abs(float(np.degrees(truth.rotation_rad - truth0))),
-                             fallen=truth.fallen, depth_used_m=depth, onset_force_n=float(onset_force),
-                             slip_m=scene.pinch_slip_m(), caught=bool(slid),
-                             image_slip_m=float(slip_px * scene.plane_depth_m / cam.intrinsics.K[0, 0]))
+        out = dict(a=a, theta_deg=theta_deg, J=float(J),
+                   true_theta_deg=abs(float(np.degrees(truth.rotation_rad - truth0))),
+                   fallen=truth.fallen, depth_used_m=depth, onset_force_n=float(onset_force),
+                   slip_m=scene.pinch_slip_m(), caught=bool(slid),
+                   image_slip_m=float(slip_px * scene.plane_depth_m / cam.intrinsics.K[0, 0]))
+        if (not lost and set_down_window_deg is not None
+                and 5.0 <= abs(theta_deg - 90.0) <= float(set_down_window_deg)):
+            gap = lowest_point_z(ext, (pinch[0], pinch[2]), np.radians(theta_deg)) - TABLE_TOP_Z_M
+            set_down_on_table(scene, gap, force_n=onset_force)
+            v = measure(scene.side_image())
+            # a silhouette cut by two image borders has an image corner for a vertex: no angle from it
+            read = _held(v, grip_uv, radius_px) and v.clipped_sides <= 1
+            after = scene.object_state()
+            out.update(set_down=True, set_down_theta_deg=abs(float(np.degrees(tracker.update(v)))) if read else 0.0,
+                       true_set_down_theta_deg=abs(float(np.degrees(after.rotation_rad - truth0))),
+                       fallen=after.fallen)
+        return RotationTrial(**out)
     finally:
         scene.close()
 
@@ -217,14 +294,21 @@ class RotationRun:
         return sum(t.fallen for t in self.trials)
 
     @property
+    def finished_by_set_down(self) -> bool:
+        """The run ended on a trial that the rotation alone did not complete, the set-down did."""
+        return bool(self.success and not rotation_stop()(self.trials[-1].J))
+
+    @property
     def best(self) -> RotationTrial:
         return max(self.trials, key=lambda t: t.J)
 
 
 def optimise_rotation(spec: SheetSpec, seed: int = 0, settings: SafeBOSettings = SafeBOSettings(),
                       config: RotationConfig = RotationConfig()) -> RotationRun:
-    """Algorithm 1: a_1 from the side image (eqs. 18-19), then safe BO until |J - 90| < 5 (or
-    ``max_trials``; or no safe point left when ``a_1`` itself was unsafe)."""
+    """Algorithm 1: a_1 from the side image (eqs. 18-19), then safe BO until a trial completes
+    (``|J - 90| < 5``, or within 5 degrees of 90 after the set-down on the table; see
+    :attr:`RotationTrial.completed`), or ``max_trials``, or no safe point is left when ``a_1``
+    itself was unsafe."""
     scene = RotationScene(spec, config, seed=seed)
     try:
         scene.park_gripper()
@@ -239,12 +323,13 @@ def optimise_rotation(spec: SheetSpec, seed: int = 0, settings: SafeBOSettings =
     trials: list[RotationTrial] = []
 
     def objective(a) -> float:
-        t = rotation_trial(spec, a, seed=seed * 1000 + len(trials), onset_deg=settings.onset_deg, config=config)
+        t = rotation_trial(spec, a, seed=seed * 1000 + len(trials), onset_deg=settings.onset_deg, config=config,
+                           set_down_window_deg=settings.set_down_window_deg)
         trials.append(t)
-        return t.J
+        return t.J  # the GP models the rotation itself; the set-down only decides completion
 
     try:
-        result = run_safe_bo(objective, opt, settings.max_trials, stop=rotation_stop())
+        result = run_safe_bo(objective, opt, settings.max_trials, stop=lambda _J: trials[-1].completed)
         stopped = bool(result.stopped)
     except NoSafePointError:  # a_1 itself came back unsafe: nothing is known to be safe
         stopped = False

@@ -71,9 +71,10 @@ def _at_edge(scene: SheetScene, state) -> bool:
 
 
 def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
-                 memory: dict | None = None) -> tuple[str, float] | None:
+                 memory: dict | None = None, lift_until_deg: float = LIFT_UNTIL_DEG) -> tuple[str, float] | None:
     """The expert's next stand-up primitive, ``None`` to end; raises StopIteration when lost.
-    ``memory``: the expert's own notes between calls (a re-grasp in progress)."""
+    ``memory``: the expert's own notes between calls (a re-grasp in progress); ``lift_until_deg``:
+    the tilt (degrees) the expert lifts the sheet to."""
     memory = {} if memory is None else memory
     s = scene.sheet_state()
     g, c = scene.gripper, scene.config
@@ -87,12 +88,12 @@ def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
             return "down", float(z - c.down_height_m)
         memory["regrasp"] = False
         return "close", closing_distance(scene)
-    if s.held and s.tilt_deg >= LIFT_UNTIL_DEG and s.vertical:
+    if s.held and s.tilt_deg >= lift_until_deg and s.vertical:
         if s.lowest_m > STANDING_GAP_M and z > c.down_height_m + 0.001:
             return "down", float(min(s.lowest_m - 0.0005, z - c.down_height_m))
         return None
-    if s.held and s.tilt_deg < LIFT_UNTIL_DEG:
-        amount = np.clip(0.010 + (LIFT_UNTIL_DEG - s.tilt_deg) / LIFT_UNTIL_DEG * 0.02, 0.008, 0.03)
+    if s.held and s.tilt_deg < lift_until_deg:
+        amount = np.clip(0.010 + (lift_until_deg - s.tilt_deg) / lift_until_deg * 0.02, 0.008, 0.03)
         if rng is not None:
             amount *= rng.uniform(0.8, 1.2)
         if z + amount > c.max_height_m:
@@ -101,11 +102,11 @@ def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
     if s.held or not _at_edge(scene, s):
         raise StopIteration("tipped over or stuck away from the edge")
     memory["regrasp"] = True  # flat again at the edge: re-grasp
-    return next_command(scene, rng, memory)
+    return next_command(scene, rng, memory, lift_until_deg)
 
 
 def run_expert(scene: SheetScene, max_commands: int = 12, record: bool = False, seed: int = 0,
-               before_command=None):
+               before_command=None, lift_until_deg: float = LIFT_UNTIL_DEG):
     """Initial grasp and stand-up by the expert. Returns ``(trace, initial_image, frames,
     per-frame motions, per-frame amounts)``; frames only when ``record``. ``before_command(k,
     motion)`` is called before the k-th stand-up command runs (the demonstrations use it to
@@ -118,7 +119,7 @@ def run_expert(scene: SheetScene, max_commands: int = 12, record: bool = False, 
     memory: dict = {}
     for k in range(max_commands):
         try:
-            cmd = next_command(scene, rng, memory)
+            cmd = next_command(scene, rng, memory, lift_until_deg)
         except StopIteration as stop:
             trace.reason = str(stop)
             break

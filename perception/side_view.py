@@ -33,7 +33,9 @@ class SideView:
     """Silhouette measurements. Pixels: ``centroid_px`` (u, v), ``bbox_px`` (u0, v0, u1, v1);
     ``angle_rad`` as in the module docstring; ``area_px``; ``long_px``/``short_px`` side lengths;
     ``clipped``: the silhouette reaches the image border, so part of the object may lie outside
-    the image and the centroid is not the object's (the angle of a straight edge still is)."""
+    the image and the centroid is not the object's (the angle of a straight edge still is);
+    ``clipped_sides``: how many of the image's four borders it reaches (cut by two, an image corner
+    is a vertex of the silhouette and its minimum-area rectangle may follow the image axes)."""
 
     centroid_px: tuple[float, float]
     bbox_px: tuple[int, int, int, int]
@@ -42,6 +44,7 @@ class SideView:
     short_px: float
     area_px: int
     clipped: bool = False
+    clipped_sides: int = 0
 
 
 def silhouette(image: np.ndarray, threshold: int = 105) -> np.ndarray:
@@ -80,11 +83,11 @@ def measure(image: np.ndarray, threshold: int = 105, min_area_px: int = 80) -> S
     ang = float((ang + np.pi / 2) % np.pi - np.pi / 2)
     if ang <= -np.pi / 2 + 1e-9:
         ang += np.pi
+    sides = int(u.min() == 0) + int(v.min() == 0) + int(u.max() == mask.shape[1] - 1) + int(v.max() == mask.shape[0] - 1)
     return SideView(centroid_px=(float(u.mean()), float(v.mean())),
                     bbox_px=(int(u.min()), int(v.min()), int(u.max()), int(v.max())),
                     angle_rad=ang, long_px=float(max(w, h)), short_px=float(min(w, h)), area_px=area,
-                    clipped=bool(u.min() == 0 or v.min() == 0 or u.max() == mask.shape[1] - 1
-                                 or v.max() == mask.shape[0] - 1))
+                    clipped=sides > 0, clipped_sides=sides)
 
 
 class AngleTracker:

@@ -186,6 +186,19 @@ class RotationScene:
         self._force = float(self.config.gripper.grip_force_n)
         self._apply_force(self._force)
 
+    def set_grip_force(self, force_n: float) -> None:
+        """Hold the actuator at ``force_n`` (N): the fingers keep their closing target, so this is
+        the squeeze (e.g. the force at which a rotation started)."""
+        self.stop_opening()
+        self._force = float(force_n)
+        self._apply_force(self._force)
+
+    def move_gripper_by(self, dz_m: float, timeout_s: float = 4.0) -> None:
+        """Move the stage by ``dz_m`` along world z (m, up positive) and wait until it is there (at
+        ``stage_speed_mps``), or ``timeout_s`` (e.g. when something below stops it)."""
+        self.gripper.move_by([0.0, 0.0, float(dz_m)])
+        self._wait(timeout_s)
+
     @property
     def grip_force_n(self) -> float:
         return float(getattr(self, "_force", self.config.gripper.grip_force_n))

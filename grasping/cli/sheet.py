@@ -13,6 +13,10 @@ import argparse
 import sys
 
 
+SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degrees by 5-20 (the seed's finish): "
+                 "the rotation alone must meet the stop rule")
+
+
 def register(top, groups) -> None:
     from grasping.cli.common import add_json_flag
 
@@ -32,6 +36,7 @@ def register(top, groups) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-rotation", action="store_true", help="stop after the stand-up")
     p.add_argument("--baseline", action="store_true", help="stand up with the every-frame baseline instead")
+    p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
     add_json_flag(p)
     p.set_defaults(func=_eval_sheet)
 
@@ -41,6 +46,7 @@ def register(top, groups) -> None:
     p.add_argument("--runs", type=int, default=1)
     p.add_argument("--max-trials", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
     add_json_flag(p)
     p.set_defaults(func=_eval_rotation)
 
@@ -83,8 +89,13 @@ def rotation_json(run) -> dict:
             "best_a_mm": [round(1e3 * v, 1) for v in run.best.a], "best_J": round(run.best.J, 2),
             "explored": [{"a_mm": [round(1e3 * v, 1) for v in t.a], "J": round(t.J, 2),
                           "theta_deg": round(t.theta_deg, 2), "true_theta_deg": round(t.true_theta_deg, 2),
-                          "fallen": t.fallen, "caught": t.caught} for t in run.trials],
-            "caught": int(sum(t.caught for t in run.trials))}
+                          "fallen": t.fallen, "caught": t.caught, "set_down": t.set_down,
+                          "set_down_theta_deg": round(t.set_down_theta_deg, 2),
+                          "true_set_down_theta_deg": round(t.true_set_down_theta_deg, 2),
+                          "completed": t.completed} for t in run.trials],
+            "caught": int(sum(t.caught for t in run.trials)),
+            "finished_by_set_down": run.finished_by_set_down,
+            "completed_a_mm": [round(1e3 * v, 1) for v in run.trials[-1].a] if run.success else None}
 
 
 def _eval_sheet(args: argparse.Namespace) -> int:
@@ -97,8 +108,9 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
         raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
-    from grasping.rotation import optimise_rotation
+    from grasping.rotation import SafeBOSettings, optimise_rotation
     from grasping.sheet import SheetModels, episode, summary, to_json
+    settings = SafeBOSettings(set_down_window_deg=None) if args.no_set_down else SafeBOSettings()
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
     for k in range(args.trials):
@@ -107,7 +119,7 @@ def _eval_sheet(args: argparse.Namespace) -> int:
         row = to_json(r)
         ok = r.success
         if not args.no_rotation and r.success:
-            run = optimise_rotation(spec, seed=seed)
+            run = optimise_rotation(spec, seed=seed, settings=settings)
             row["rotation"] = rotation_json(run)
             ok = ok and run.success and run.falls == 0
         row["combined_success"] = bool(ok) if not args.no_rotation else None
@@ -147,7 +159,8 @@ def _eval_rotation(args: argparse.Namespace) -> int:
         spec = spec.replace(pocket=args.pocket)
     from grasping.rotation import SafeBOSettings, optimise_rotation
 
-    runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=SafeBOSettings(max_trials=args.max_trials))
+    runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=SafeBOSettings(
+        max_trials=args.max_trials, set_down_window_deg=None if args.no_set_down else SafeBOSettings().set_down_window_deg))
             for k in range(args.runs)]
     figures = {"object": args.object, "pocket": args.pocket if isinstance(spec, PocketBoxSpec) else None,
                "runs": [rotation_json(r) for r in runs], "successes": sum(r.success for r in runs),

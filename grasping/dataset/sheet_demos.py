@@ -29,7 +29,7 @@ import numpy as np
 
 from graspchain.config import require
 from graspchain.io import dumps_json
-from grasping.sheet_expert import run_expert
+from grasping.sheet_expert import LIFT_UNTIL_DEG, run_expert
 from sim.objects import get as get_object
 from sim.objects.primitives import SheetSpec
 from sim.sheet_task import MOTIONS, Episode, SheetScene, SheetTaskConfig
@@ -57,6 +57,7 @@ class SheetDemosJob:
     slip_share: float = 0.0
     slip_friction_scale: float = 0.2
     slip_duration_s: float = 0.4
+    lift_until_deg: float = LIFT_UNTIL_DEG
 
     def __post_init__(self) -> None:
         require(self.kind == "sheet-demos", "kind", "'sheet-demos'", self.kind)
@@ -81,6 +82,8 @@ class SheetDemosJob:
         require(0.0 < self.slip_friction_scale <= 1.0, "slip_friction_scale", "a factor in (0, 1]",
                 self.slip_friction_scale)
         require(self.slip_duration_s > 0, "slip_duration_s", "a positive duration in s", self.slip_duration_s)
+        require(65.0 <= self.lift_until_deg <= 110.0, "lift_until_deg", "a tilt in [65, 110] degrees (scored standing: "
+                "65-115)", self.lift_until_deg)
 
     @property
     def items(self) -> int:
@@ -144,7 +147,7 @@ def make_item(spec: SheetDemosJob, index: int, worlds: dict[float, World]) -> di
             scene.schedule_slip(slip_after, spec.slip_duration_s, spec.slip_friction_scale)
 
     trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True, seed=seed,
-                                                        before_command=disturb)
+                                                        before_command=disturb, lift_until_deg=spec.lift_until_deg)
     motion_idx = np.array([MOTIONS.index(m) for m in motions], dtype=np.int64)
     arrays = {"initial_image": image, "d_close_m": np.float64(trace.d_close_m),
               "frames": np.stack(frames).astype(np.uint8), "motions": motion_idx,

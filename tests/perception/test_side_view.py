@@ -69,3 +69,6 @@ def test_a_silhouette_cut_by_the_image_border_is_flagged():
     assert not measure(_square((128, 96), 0.0)).clipped
     assert measure(_square((240, 96), 0.0)).clipped  # reaches past the right border
     assert measure(_square((128, 180), 90.0)).clipped  # hangs out of the bottom
+    assert measure(_square((128, 96), 0.0)).clipped_sides == 0
+    assert measure(_square((128, 180), 90.0)).clipped_sides == 1
+    assert measure(_square((10, 180), 30.0)).clipped_sides == 2  # out of the bottom-left corner

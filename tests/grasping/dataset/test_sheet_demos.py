@@ -31,6 +31,8 @@ def test_rejects_bad_size_scale_and_slip_share():
         from_mapping(SheetDemosJob, {**TINY, "slip_share": 1.5})
     with pytest.raises(FieldError, match="thickness_scale"):
         from_mapping(SheetDemosJob, {**TINY, "thickness_scale": [0.01, 2.0]})
+    with pytest.raises(FieldError, match="lift_until_deg"):
+        from_mapping(SheetDemosJob, {**TINY, "lift_until_deg": 60.0})  # below the scored standing range
 
 
 def test_thickness_scale_reaches_the_task_and_scales_the_sheet():
