@@ -306,11 +306,18 @@ def _plot_trace(achieved: dict, path: Path) -> Path | None:
         J = [t["J"] for t in rot["explored"]]
         fallen = [t["fallen"] for t in rot["explored"]]
         ax = axes[0, k]
-        ax.plot(range(1, len(J) + 1), J, "o-")
+        ax.plot(range(1, len(J) + 1), J, "o-", label="rotation")
         for i, f in enumerate(fallen):
             if f:
                 ax.plot([i + 1], [J[i]], "rx", ms=10)
+        downs = [(i + 1, t["J"], 90.0 - abs(90.0 - t["set_down_theta_deg"]))
+                 for i, t in enumerate(rot["explored"]) if t.get("set_down")]
+        for n, (i, before, after) in enumerate(downs):
+            ax.annotate("", xy=(i, after), xytext=(i, before), arrowprops={"arrowstyle": "->", "color": "C1"})
+            ax.plot([i], [after], "*", color="C1", ms=11, label="after the set-down" if n == 0 else None)
         ax.axhline(85, color="0.6", ls="--", lw=0.8)
+        ax.set_xticks(range(1, len(J) + 1))
+        ax.legend(fontsize=7, loc="lower right")
         ax.set(xlabel="Safe-BO trial", ylabel="J (deg)", title="sheet rotation", ylim=(-5, 95))
     fig.tight_layout()
     path = Path(path)

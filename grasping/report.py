@@ -122,7 +122,8 @@ def _sheet() -> list[Row]:
         rows.append(Row(f"Table II {name}: initial grasp + stand-up", pub, ("table2", "objects", name), reduce=_ratio))
     seed_trials = {"1": "2, 6, 2", "2": "6, 6, 7", "3": "1, 1, 1", "4": "2, 2, 2", "5": "4, 6, 8", "6": "3, 2, 2"}
     for pocket, pub in seed_trials.items():
-        rows.append(Row(f"Table IV pocket {pocket}: trials per run to abs(J - 90) < 5", pub, ("table4", "pockets", pocket),
+        rows.append(Row(f"Table IV pocket {pocket}: trials per run to completion (abs(J - 90) < 5, or after the set-down)",
+                        pub, ("table4", "pockets", pocket),
                         reduce=lambda runs: ", ".join(str(r["trials"]) + ("" if r["success"] else " (not reached)")
                                                       for r in runs)))
         rows.append(Row(f"Table IV pocket {pocket}: falls", "0", ("table4", "pockets", pocket),

@@ -82,8 +82,9 @@ def table(result: dict) -> str:
             got = f"stand-up {'ok' if su['success'] else 'failed'}"
             if "rotation" in s:
                 r = s["rotation"]
-                got += (f"; rotation {'ok' if r['success'] else 'not reached'} in {r['trials']} trials, "
-                        f"{r['falls']} falls, best J {r['best_J']:.0f} deg")
+                how = " (set down on its edge)" if r.get("finished_by_set_down") else ""
+                got += (f"; rotation {'ok' if r['success'] else 'not reached'} in {r['trials']} trial"
+                        f"{'' if r['trials'] == 1 else 's'}{how}, {r['falls']} falls, best J {r['best_J']:.0f} deg")
         else:
             pred = got = "-"
         rows.append((ts["name"], seen, pred, got))

@@ -169,6 +169,7 @@ def _eval_rotation(args: argparse.Namespace) -> int:
         emit_json(figures)
     else:
         for k, r in enumerate(runs):
-            print(f"run {k}: {'success' if r.success else 'no success'} after {len(r.trials)} trials, "
+            how = " (the last by the set-down)" if r.finished_by_set_down else ""
+            print(f"run {k}: {'success' if r.success else 'no success'} after {len(r.trials)} trials{how}, "
                   f"{r.falls} falls, best J {r.best.J:.1f} at {[round(1e3 * v) for v in r.best.a]} mm")
     return 0
