@@ -1,6 +1,7 @@
 """How the tactile response, the stiffness feature and ``reg_covar`` were chosen (seed 002).
 
     python bench/stability_selection.py --data DIR [--json]
+    python bench/stability_selection.py --data DIR --blocks [--json]   # K / L / S block weights
 
 ``DIR`` is a ``tactile`` dataset. Its trials store what the sensor was given (per-fingertip normal
 force, contact normal, friction force and slip velocity), so they are re-read here with other
@@ -98,13 +99,65 @@ def evaluate(parts: dict, reg: float, log_k: bool) -> dict:
             "cup_auc": round(cup_auc, 4), "cup_best_tpr_at_fpr_0.10": round(cup_b10, 4)}
 
 
+# (K, L, S) block scales and reg_covar: scaling a block by c before a fit with reg_covar r is a fit
+# with r / c^2 on that block (the log-likelihood moves by a constant, so the ROC is that fit's)
+BLOCK_VARIANTS = [(1, 1, 1, 0.05), (1, 0.5, 1, 0.05), (1, 0.3, 1, 0.05), (1, 0.2, 1, 0.05), (1, 1, 0.5, 0.05),
+                  (1, 1, 2, 0.05), (0.5, 1, 1, 0.05), (2, 1, 1, 0.05), (2, 0.5, 1, 0.05), (1, 0.5, 0.5, 0.05),
+                  (1, 1, 1, 0.02), (1, 1, 1, 0.1), (1, 1, 1, 0.2), (1, 0.5, 1, 0.1)]
+
+
+def _block_roc(fit_trials, eval_trials, scales, reg: float) -> tuple[float, float, int]:
+    """Fit the library's features and a GMM with the K, L, S blocks scaled; ROC on ``eval_trials``."""
+    feats = GraspFeatures(8).fit(*frames(fit_trials, "positive", 10))
+    lay = feats.layout
+    c = np.ones(lay.n_features)
+    for dims, v in zip((lay.k_dims, lay.l_dims, lay.s_dims), scales):
+        c[list(dims)] = v
+    est = StabilityEstimator(n_components="bic", max_components=20, reg_covar=reg, threshold_bounds="none",
+                             random_state=0).fit(feats.transform(*frames(fit_trials, "positive", 10)) * c)
+    pos = est.score_samples(feats.transform(*frames(eval_trials, "positive", 10)) * c)
+    neg = est.score_samples(feats.transform(*frames(eval_trials, "unstable", 1)) * c)
+    fpr, tpr, _ = roc_from_scores(pos, neg)
+    return auc(fpr, tpr), float(tpr[fpr <= 0.10].max()), int(est.weights_.size)
+
+
+def block_rows(parts: dict) -> list[dict]:
+    """Leave-one-training-object-out (and, for reference, the cup) for each of :data:`BLOCK_VARIANTS`."""
+    train, rows = parts["train"], []
+    for *scales, reg in BLOCK_VARIANTS:
+        loo = [_block_roc([t for t in train if t.object != o], [t for t in train if t.object == o], scales, reg)
+               for o in ("cola-can", "food-box", "box")]
+        cup = _block_roc(train, parts["unseen"], scales, reg)
+        rows.append({"scales_K_L_S": scales, "reg_covar": reg,
+                     "loo_auc_mean": round(float(np.mean([r[0] for r in loo])), 4),
+                     "loo_best_tpr_at_fpr_0.10_mean": round(float(np.mean([r[1] for r in loo])), 4),
+                     "cup_auc": round(cup[0], 4), "cup_best_tpr_at_fpr_0.10": round(cup[1], 4),
+                     "components": [r[2] for r in loo] + [cup[2]]})
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", required=True, help="tactile dataset folder")
     ap.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    ap.add_argument("--blocks", action="store_true",
+                    help="instead: the library's reading and features with the K, L, S blocks weighted "
+                         "(per-block reg_covar), by the same criterion")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     trials = load_trials(args.data)
+    if args.blocks:
+        rows = block_rows(split_trials(trials, 0))
+        out = {"rows": rows, "best_by_criterion": max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"]),
+               "seconds": round(time.perf_counter() - t0, 1)}
+        if args.json:
+            print(json.dumps(out))
+        else:
+            for r in rows:
+                print(f"K,L,S x{r['scales_K_L_S']} reg {r['reg_covar']:.2f}  leave-one-object-out AUC "
+                      f"{r['loo_auc_mean']:.3f} TPR@10% {r['loo_best_tpr_at_fpr_0.10_mean']:.3f} | cup AUC "
+                      f"{r['cup_auc']:.3f} TPR@10% {r['cup_best_tpr_at_fpr_0.10']:.3f}")
+        return 0
     rows = []
     try:
         from tqdm import tqdm
