@@ -136,6 +136,17 @@ def block_rows(parts: dict) -> list[dict]:
     return rows
 
 
+def _report(out: dict, label, as_json: bool) -> None:
+    """One JSON object, or one line per row: ``label(row)`` and its criterion and cup figures."""
+    if as_json:
+        print(json.dumps(out))
+        return
+    for r in out["rows"]:
+        print(f"{label(r)}  leave-one-object-out AUC {r['loo_auc_mean']:.3f} TPR@10% "
+              f"{r['loo_best_tpr_at_fpr_0.10_mean']:.3f} | cup AUC {r['cup_auc']:.3f} TPR@10% "
+              f"{r['cup_best_tpr_at_fpr_0.10']:.3f}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", required=True, help="tactile dataset folder")
@@ -150,13 +161,7 @@ def main(argv=None) -> int:
         rows = block_rows(split_trials(trials, 0))
         out = {"rows": rows, "best_by_criterion": max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"]),
                "seconds": round(time.perf_counter() - t0, 1)}
-        if args.json:
-            print(json.dumps(out))
-        else:
-            for r in rows:
-                print(f"K,L,S x{r['scales_K_L_S']} reg {r['reg_covar']:.2f}  leave-one-object-out AUC "
-                      f"{r['loo_auc_mean']:.3f} TPR@10% {r['loo_best_tpr_at_fpr_0.10_mean']:.3f} | cup AUC "
-                      f"{r['cup_auc']:.3f} TPR@10% {r['cup_best_tpr_at_fpr_0.10']:.3f}")
+        _report(out, lambda r: f"K,L,S x{r['scales_K_L_S']} reg {r['reg_covar']:.2f}", args.json)
         return 0
     rows = []
     try:
@@ -174,13 +179,8 @@ def main(argv=None) -> int:
     best = max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"])
     out = {"rows": rows, "chosen": {k: best[k] for k in ("response", "stiffness", "reg_covar")},
            "seconds": round(time.perf_counter() - t0, 1)}
-    if args.json:
-        print(json.dumps(out))
-    else:
-        for r in rows:
-            print(f"{r['response']:7s} {r['stiffness']:5s} reg {r['reg_covar']:.2f}  leave-one-object-out AUC "
-                  f"{r['loo_auc_mean']:.3f} TPR@10% {r['loo_best_tpr_at_fpr_0.10_mean']:.3f} | cup AUC "
-                  f"{r['cup_auc']:.3f} TPR@10% {r['cup_best_tpr_at_fpr_0.10']:.3f}")
+    _report(out, lambda r: f"{r['response']:7s} {r['stiffness']:5s} reg {r['reg_covar']:.2f}", args.json)
+    if not args.json:
         print("chosen by the leave-one-object-out TPR at FPR <= 10 %:", out["chosen"], f"({out['seconds']} s)")
     return 0
 
