@@ -120,9 +120,10 @@ class RotationTrial:
     def completed(self) -> bool:
         """The manipulation reached its goal: the rotation itself gave ``|J - 90| < 5``, or the set-down
         on the table (:func:`set_down_on_table`) left the measured angle within 5 degrees of 90."""
-        return bool(rotation_stop()(self.J) or (self.set_down and abs(self.set_down_theta_deg - 90.0) < 5.0))
+        return bool(_STOP(self.J) or (self.set_down and _STOP(90.0 - abs(90.0 - self.set_down_theta_deg))))
 
 
+_STOP = rotation_stop()  # |J - 90| < 5
 TABLE_TOP_Z_M = 0.0  # the workcell's table top (sim.world.TableConfig: top at z = 0)
 
 
@@ -153,10 +154,12 @@ def set_down_on_table(scene: RotationScene, gap_m: float, force_n: float, approa
 
     With the full grip the stage comes down ``gap_m - approach_m`` (``gap_m``: the object's lowest
     point above the table, from :func:`lowest_point_z`), the squeeze drops to ``force_n`` (the
-    force at which the rotation started, so the pinch can turn), the stage comes down
-    ``approach_m + press_m`` more (the lowest corner meets the table, the contact turns the object
-    about the pinch towards its edge), waits ``settle_s``, grips with the full force again
-    (``tighten_s``) and goes back up to where it started."""
+    force at which the rotation started), the stage comes down ``approach_m + press_m`` more (the
+    lowest corner meets the table, which then carries the object), the actuator's force drops to
+    ``relax * force_n`` for ``settle_s`` (0: released; the fingers keep their target and guide the
+    faces, so the object settles onto its edge), the gripper grips with the full force again
+    (``tighten_s``) and goes back up to where it started. (Holding ``force_n`` while pressing left
+    the thick objects where they were: the pinch's friction kept the angle.)"""
     first = max(gap_m - approach_m, 0.0)
     scene.move_gripper_by(-first)
     scene.set_grip_force(force_n)
@@ -265,8 +268,8 @@ def rotation_trial(spec: SheetSpec, a, seed: int = 0, onset_deg: float = 2.0, la
                    fallen=truth.fallen, depth_used_m=depth, onset_force_n=float(onset_force),
                    slip_m=scene.pinch_slip_m(), caught=bool(slid),
                    image_slip_m=float(slip_px * scene.plane_depth_m / cam.intrinsics.K[0, 0]))
-        if (not lost and set_down_window_deg is not None
-                and 5.0 <= abs(theta_deg - 90.0) <= float(set_down_window_deg)):
+        if (not lost and set_down_window_deg is not None and not _STOP(J)
+                and abs(theta_deg - 90.0) <= float(set_down_window_deg)):
             gap = lowest_point_z(ext, (pinch[0], pinch[2]), np.radians(theta_deg)) - TABLE_TOP_Z_M
             set_down_on_table(scene, gap, force_n=onset_force)
             v = measure(scene.side_image())
@@ -296,7 +299,7 @@ class RotationRun:
     @property
     def finished_by_set_down(self) -> bool:
         """The run ended on a trial that the rotation alone did not complete, the set-down did."""
-        return bool(self.success and not rotation_stop()(self.trials[-1].J))
+        return bool(self.success and not _STOP(self.trials[-1].J))
 
     @property
     def best(self) -> RotationTrial:

@@ -182,9 +182,7 @@ class RotationScene:
 
     def tighten(self) -> None:
         """Close again with the full actuator force (holds the object in its new posture)."""
-        self.stop_opening()
-        self._force = float(self.config.gripper.grip_force_n)
-        self._apply_force(self._force)
+        self.set_grip_force(self.config.gripper.grip_force_n)
 
     def set_grip_force(self, force_n: float) -> None:
         """Hold the actuator at ``force_n`` (N): the fingers keep their closing target, so this is
