@@ -74,15 +74,15 @@ def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: i
 
 
 def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
-    from grasping.cli.sheet import rotation_json
-    from grasping.rotation import SafeBOSettings, optimise_rotation
+    from grasping.cli.sheet import rotation_json, safe_bo_settings
+    from grasping.rotation import optimise_rotation
     from sim.objects import get
 
     out = {}
     for pocket in range(1, 7):
         spec = get("pocket-box").replace(pocket=pocket)
         rows = [rotation_json(optimise_rotation(spec, seed=seed * 100 + 10 * pocket + k,
-                                                settings=settings or SafeBOSettings())) for k in range(runs)]
+                                                settings=settings or safe_bo_settings(False))) for k in range(runs)]
         out[str(pocket)] = rows
         print(f"  pocket {pocket}: " + ", ".join(f"{'ok' if r['success'] else 'no'} {r['trials']} trials "
                                                   f"{r['falls']} falls {r['caught']} caught" for r in rows),
@@ -91,8 +91,8 @@ def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
 
 
 def combined_table(models, objects, trials: int, seed: int = 0, settings=None) -> dict:
-    from grasping.cli.sheet import rotation_json
-    from grasping.rotation import SafeBOSettings, optimise_rotation
+    from grasping.cli.sheet import rotation_json, safe_bo_settings
+    from grasping.rotation import optimise_rotation
     from grasping.sheet import episode, to_json
     from sim.objects import get
 
@@ -105,7 +105,7 @@ def combined_table(models, objects, trials: int, seed: int = 0, settings=None) -
             row = to_json(r)
             success = r.success
             if r.success:
-                run = optimise_rotation(get(name), seed=s, settings=settings or SafeBOSettings())
+                run = optimise_rotation(get(name), seed=s, settings=settings or safe_bo_settings(False))
                 row["rotation"] = rotation_json(run)
                 success = run.success and run.falls == 0
             row["combined_success"] = bool(success)
@@ -180,9 +180,9 @@ def main(argv=None) -> int:
                             seed=args.seed)
         out["baseline"] = {"objects": bl, "success": sum(v["successes"] for v in bl.values())
                            / (len(bl) * args.baseline_trials)}
-    from grasping.rotation import SafeBOSettings
+    from grasping.cli.sheet import safe_bo_settings
 
-    settings = SafeBOSettings(set_down_window_deg=None) if args.no_set_down else SafeBOSettings()
+    settings = safe_bo_settings(args.no_set_down)
     out["set_down_window_deg"] = settings.set_down_window_deg
     if "table4" in parts:
         t4 = rotation_table(args.rotation_runs, seed=args.seed, settings=settings)

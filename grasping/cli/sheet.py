@@ -17,6 +17,13 @@ SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degre
                  "the rotation alone must meet the stop rule")
 
 
+def safe_bo_settings(no_set_down: bool, **kw):
+    """:class:`grasping.rotation.SafeBOSettings` from the ``--no-set-down`` flag (and other fields)."""
+    from grasping.rotation import SafeBOSettings
+
+    return SafeBOSettings(**kw, **({"set_down_window_deg": None} if no_set_down else {}))
+
+
 def register(top, groups) -> None:
     from grasping.cli.common import add_json_flag
 
@@ -108,9 +115,9 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
         raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
-    from grasping.rotation import SafeBOSettings, optimise_rotation
+    from grasping.rotation import optimise_rotation
     from grasping.sheet import SheetModels, episode, summary, to_json
-    settings = SafeBOSettings(set_down_window_deg=None) if args.no_set_down else SafeBOSettings()
+    settings = safe_bo_settings(args.no_set_down)
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
     for k in range(args.trials):
@@ -157,11 +164,10 @@ def _eval_rotation(args: argparse.Namespace) -> int:
         if not 0 <= args.pocket <= 6:
             raise InputError(f"--pocket: expected a pocket number 0-6, got {args.pocket}")
         spec = spec.replace(pocket=args.pocket)
-    from grasping.rotation import SafeBOSettings, optimise_rotation
+    from grasping.rotation import optimise_rotation
 
-    runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=SafeBOSettings(
-        max_trials=args.max_trials, set_down_window_deg=None if args.no_set_down else SafeBOSettings().set_down_window_deg))
-            for k in range(args.runs)]
+    settings = safe_bo_settings(args.no_set_down, max_trials=args.max_trials)
+    runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings) for k in range(args.runs)]
     figures = {"object": args.object, "pocket": args.pocket if isinstance(spec, PocketBoxSpec) else None,
                "runs": [rotation_json(r) for r in runs], "successes": sum(r.success for r in runs),
                "falls": sum(r.falls for r in runs), "trials": [len(r.trials) for r in runs]}
