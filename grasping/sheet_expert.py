@@ -2,8 +2,8 @@
 
 The expert reads the simulator's ground truth (:meth:`sim.sheet_task.SheetScene.sheet_state`:
 the sheet's pose and contacts) -- privileged state no learned controller gets. It stands in for
-the seed's human operator: it looks after every motion and decides the next one, and like a
-human its amounts vary (each ``up`` step is scaled by a random factor in [0.8, 1.2]).
+the seed's human operator, who worked the gripper by hand: it looks after every motion and
+decides the next one, and it ends a lift by watching the sheet, not by a planned distance.
 
 Initial grasp: ``down`` to the ratchet-lock depth (a fixed amount: the right finger bends on the
 sheet or table and its ratchet locks, the left fingernail ends just under the table top, outside
@@ -12,9 +12,12 @@ slides under the overhanging edge (each finger moves half the width change).
 
 Stand-up, one primitive at a time, re-deciding after each from the new state:
 
-* sheet held (touching a finger) but not standing (tilt < 65 degrees): ``up`` by a step that is
-  larger the flatter the sheet still is -- the nail lifts the near edge, the far edge drags along
-  the table towards the edge and the sheet turns upright;
+* sheet held (touching a finger) and not yet lifted upright: ``up`` held like an operator's
+  button -- the stage rises continuously while the expert watches the sheet and stops the
+  motion the moment it stands ``lift_until_deg`` upright or leaves the fingers (the
+  demonstrated amount is how far the stage actually went). The nail lifts the near edge, the
+  far edge drags along the table towards the edge and the sheet turns upright; if it then
+  still stands below 65 degrees the expert lifts again;
 * standing (65-115 degrees) and held: if it hangs above the table, ``down`` to set it on its
   edge; then end;
 * recovery -- the sheet lies flat again with its near edge at the table edge (it slipped off the
@@ -29,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.sheet_task import SheetScene
+from sim.sheet_task import STOP_CHECK_S, SheetScene
 
 
 @dataclass
@@ -46,7 +49,10 @@ class ExpertTrace:
 
 MARGIN_M = 0.003
 STANDING_GAP_M = 0.0015  # a standing sheet this far above the table is set down on its edge
-LIFT_UNTIL_DEG = 75.0  # the expert lifts until the sheet stands this upright (scored standing: 65-115 deg)
+LIFT_UNTIL_DEG = 90.0  # the expert lifts until the sheet stands this upright (scored standing: 65-115 deg)
+LOST_S = 0.2           # a lift stops after the sheet has touched no finger this long
+LIFT_MARGIN_M = 0.008   # how far the expert lifts on once the sheet stands upright
+MAX_LIFT_M = 0.08       # the longest single lift (the stage stops there if the sheet never stands)
 
 
 def closing_distance(scene: SheetScene) -> float:
@@ -70,11 +76,13 @@ def _at_edge(scene: SheetScene, state) -> bool:
     return state.tilt_deg < 20 and abs(state.near_edge_y_m - scene.edge_y) < 0.005 and state.table_contacts > 0
 
 
-def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
-                 memory: dict | None = None, lift_until_deg: float = LIFT_UNTIL_DEG) -> tuple[str, float] | None:
-    """The expert's next stand-up primitive, ``None`` to end; raises StopIteration when lost.
-    ``memory``: the expert's own notes between calls (a re-grasp in progress); ``lift_until_deg``:
-    the tilt (degrees) the expert lifts the sheet to."""
+def next_command(scene: SheetScene, memory: dict | None = None,
+                 lift_until_deg: float = LIFT_UNTIL_DEG) -> tuple[str, float] | None:
+    """The expert's next stand-up primitive ``(motion, amount_m)``, ``None`` to end; raises
+    StopIteration when lost. An ``up`` is a lift: its amount is the most the stage may rise and
+    :func:`lifted_upright` ends it. ``memory``: the expert's own notes between calls (a re-grasp
+    in progress, whether the sheet was lifted); ``lift_until_deg``: the tilt (degrees) the
+    expert lifts the sheet to."""
     memory = {} if memory is None else memory
     s = scene.sheet_state()
     g, c = scene.gripper, scene.config
@@ -88,38 +96,54 @@ def next_command(scene: SheetScene, rng: np.random.Generator | None = None,
             return "down", float(z - c.down_height_m)
         memory["regrasp"] = False
         return "close", closing_distance(scene)
-    if s.held and s.tilt_deg >= lift_until_deg and s.vertical:
+    if s.held and s.vertical and (s.tilt_deg >= lift_until_deg or memory.get("lifted")):
         if s.lowest_m > STANDING_GAP_M and z > c.down_height_m + 0.001:
             return "down", float(min(s.lowest_m - 0.0005, z - c.down_height_m))
         return None
     if s.held and s.tilt_deg < lift_until_deg:
-        amount = np.clip(0.010 + (lift_until_deg - s.tilt_deg) / lift_until_deg * 0.02, 0.008, 0.03)
-        if rng is not None:
-            amount *= rng.uniform(0.8, 1.2)
-        if z + amount > c.max_height_m:
+        amount = min(MAX_LIFT_M, c.max_height_m - z)
+        if amount < 0.001:
             raise StopIteration("at the top of the stage")
+        memory["lifted"] = True
         return "up", float(amount)
     if s.held or not _at_edge(scene, s):
         raise StopIteration("tipped over or stuck away from the edge")
-    memory["regrasp"] = True  # flat again at the edge: re-grasp
-    return next_command(scene, rng, memory, lift_until_deg)
+    memory["regrasp"], memory["lifted"] = True, False  # flat again at the edge: re-grasp
+    return next_command(scene, memory, lift_until_deg)
 
 
-def run_expert(scene: SheetScene, max_commands: int = 12, record: bool = False, seed: int = 0,
+def lifted_upright(scene: SheetScene, lift_until_deg: float = LIFT_UNTIL_DEG,
+                   margin_m: float = LIFT_MARGIN_M):
+    """The stop rule of the expert's lift (a ``stop`` for :meth:`SheetScene.execute`): once the
+    sheet stands ``lift_until_deg`` upright the stage goes on ``margin_m`` and stops (a sheet
+    left short of standing falls back, a few millimetres too high do no harm); once it has
+    touched no finger for ``LOST_S`` it stops at once (contacts flicker while the nail starts
+    to lift, so one reading without contact is not a lost sheet)."""
+    untouched = [0.0]
+
+    def stop() -> float | None:
+        s = scene.sheet_state()
+        untouched[0] = 0.0 if s.held else untouched[0] + STOP_CHECK_S
+        if s.tilt_deg >= lift_until_deg:
+            return margin_m
+        return 0.0 if untouched[0] >= LOST_S else None
+    return stop
+
+
+def run_expert(scene: SheetScene, max_commands: int = 12, record: bool = False,
                before_command=None, lift_until_deg: float = LIFT_UNTIL_DEG):
     """Initial grasp and stand-up by the expert. Returns ``(trace, initial_image, frames,
     per-frame motions, per-frame amounts)``; frames only when ``record``. ``before_command(k,
     motion)`` is called before the k-th stand-up command runs (the demonstrations use it to
     schedule disturbances)."""
     trace = ExpertTrace()
-    rng = np.random.default_rng([seed, 11])
     trace.d_close_m = closing_distance(scene)
     image, _ = initial_grasp(scene, trace.d_close_m, record=False)
     frames, motions, amounts = [], [], []
     memory: dict = {}
     for k in range(max_commands):
         try:
-            cmd = next_command(scene, rng, memory, lift_until_deg)
+            cmd = next_command(scene, memory, lift_until_deg)
         except StopIteration as stop:
             trace.reason = str(stop)
             break
@@ -129,7 +153,11 @@ def run_expert(scene: SheetScene, max_commands: int = 12, record: bool = False, 
         trace.recoveries += motion == "open"  # a stand-up "open" only starts a re-grasp
         if before_command is not None:
             before_command(k, motion)
-        got = scene.execute(motion, amount, record)
+        z_before = scene.gripper.target[2]
+        stop = lifted_upright(scene, lift_until_deg) if motion == "up" else None
+        got = scene.execute(motion, amount, record, stop=stop)
+        if stop is not None:  # the distance the lift actually went
+            amount = float(scene.gripper.target[2] - z_before)
         if record:
             frames += got
             motions += [motion] * len(got)

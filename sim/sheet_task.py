@@ -39,6 +39,7 @@ from sim.objects.primitives import SheetSpec
 from sim.world import World, WorldConfig
 
 MOTIONS = ("down", "up", "close", "open")
+STOP_CHECK_S = 1.0 / 60.0  # how often a running primitive asks its stop condition
 
 
 @dataclass(frozen=True)
@@ -231,8 +232,15 @@ class SheetScene:
         return self.back.render(self.world.bullet, self.rng)
 
     # -- motions -----------------------------------------------------------------------------------
-    def execute(self, motion: str, amount_m: float, record: bool = False) -> list[np.ndarray]:
-        """Run one primitive; return the back-camera frames recorded while it ran (``record``)."""
+    def execute(self, motion: str, amount_m: float, record: bool = False, stop=None) -> list[np.ndarray]:
+        """Run one primitive; return the back-camera frames recorded while it ran (``record``).
+
+        ``stop``: an optional callable without arguments, asked every ``STOP_CHECK_S`` while the
+        primitive moves. It returns ``None`` to let the motion go on, or a distance ``d`` (m,
+        >= 0) to end it: the target becomes ``d`` beyond where the stage (or the fingers) are at
+        that moment -- 0 halts it there, like an operator letting go of the button -- and the
+        primitive settles. ``amount_m`` is then the most it may move; the amount actually
+        commanded is the change of ``gripper.target`` / ``commanded_width``."""
         if motion not in MOTIONS:
             raise InputError(f"unknown motion {motion!r}: expected one of {', '.join(MOTIONS)}")
         amount = float(max(0.0, amount_m))
@@ -250,9 +258,15 @@ class SheetScene:
         max_steps = int(c.motion_timeout_s / self.world.dt)
         still = 0
         settle = int(c.settle_s / self.world.dt)
+        check = max(1, int(round(STOP_CHECK_S / self.world.dt)))
         while steps < max_steps + settle:
             if record and steps % every == 0:
                 frames.append(self.back_image())
+            if stop is not None and steps % check == 0:
+                overrun = stop()
+                if overrun is not None:
+                    self._halt(motion, float(overrun))
+                    stop = None
             self.world.step()
             steps += 1
             moving = not g.reached() or abs(self._finger_speed()) > 2e-4
@@ -261,6 +275,18 @@ class SheetScene:
                 break
         self.world.check_physics([self.body])
         return frames
+
+    def _halt(self, motion: str, overrun_m: float = 0.0) -> None:
+        """Retarget a running primitive ``overrun_m`` beyond the stage height (up/down) or the
+        finger width (close/open) it has now reached (within the actuator's range)."""
+        g = self.gripper
+        if motion in ("down", "up"):
+            target = g.target.copy()
+            step = overrun_m if motion == "up" else -overrun_m
+            target[2] = float(np.clip(g.position[2] + step, 0.0, self.config.max_height_m))
+            g.move_to(target)
+        else:
+            g.set_width(g.width + (overrun_m if motion == "open" else -overrun_m))
 
     def step_motion(self, motion: str, amount_m: float, duration_s: float) -> None:
         """Shift the target by ``amount_m`` and run exactly ``duration_s`` (no waiting for the

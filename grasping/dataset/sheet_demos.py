@@ -146,7 +146,7 @@ def make_item(spec: SheetDemosJob, index: int, worlds: dict[float, World]) -> di
         if slip and k == 0:
             scene.schedule_slip(slip_after, spec.slip_duration_s, spec.slip_friction_scale)
 
-    trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True, seed=seed,
+    trace, image, frames, motions, amounts = run_expert(scene, spec.max_commands, record=True,
                                                         before_command=disturb, lift_until_deg=spec.lift_until_deg)
     motion_idx = np.array([MOTIONS.index(m) for m in motions], dtype=np.int64)
     arrays = {"initial_image": image, "d_close_m": np.float64(trace.d_close_m),

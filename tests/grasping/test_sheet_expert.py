@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from grasping.sheet_expert import closing_distance, run_expert
+from grasping.sheet_expert import LIFT_MARGIN_M, MAX_LIFT_M, closing_distance, run_expert
 from sim.objects import get
 from sim.sheet_task import Episode, SheetScene, SheetTaskConfig
 
@@ -28,11 +28,13 @@ def test_expert_stands_the_ptp_sheet_up():
     spec = get("ptp-sheet")
     scene = SheetScene(spec, Episode.draw(spec, cfg, np.random.default_rng([1, 0])), cfg, seed=0)
     try:
-        trace, image, frames, motions, amounts = run_expert(scene, record=False, seed=0)
+        trace, image, frames, motions, amounts = run_expert(scene, record=False)
         state = scene.sheet_state()
     finally:
         scene.close()
     assert trace.success, trace.reason
     assert trace.commands and trace.commands[0][0] == "up"
+    # the lift ended by the expert's stop rule (upright + margin), not at the longest lift
+    assert LIFT_MARGIN_M < trace.commands[0][1] < MAX_LIFT_M
     assert state.vertical and state.held
     assert image.shape == (192, 256)
