@@ -1,7 +1,7 @@
 """Thin-sheet benchmark (seed 003): Tables II, IV and V, key-state share, every-frame baseline,
-recoveries, and the thin-sheet stability sweep.
+a blind fixed-lift baseline, recoveries, and the thin-sheet stability sweep.
 
-    python bench/sheet.py [--parts sweep,table2,baseline,table4,table5] [--trials 5]
+    python bench/sheet.py [--parts sweep,table2,baseline,fixed,table4,table5] [--trials 5]
                           [--rotation-runs 3] [--models trained/sheet] [--json] [--plot docs/img/sheet-bo.png]
 
 Every figure comes from stepping pybullet; the learned controllers see only camera images.
@@ -23,7 +23,7 @@ if str(ROOT) not in sys.path:
 
 from grasping.dataset.sheet_demos import TEST_OBJECTS, TRAIN_OBJECTS  # noqa: E402
 
-PARTS = ("sweep", "table2", "baseline", "table4", "table5")
+PARTS = ("sweep", "table2", "baseline", "fixed", "table4", "table5")
 
 
 def thin_sheet_sweep(thicknesses_mm=(0.2, 0.3, 0.5, 1.0, 2.0, 3.0), masses_kg=(0.05, 0.2),
@@ -61,15 +61,17 @@ def thin_sheet_sweep(thicknesses_mm=(0.2, 0.3, 0.5, 1.0, 2.0, 3.0), masses_kg=(0
     return {"rows": rows, "thinnest_stable_mm": thinnest}
 
 
-def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: int = 0) -> dict:
+def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: int = 0,
+                   fixed_lift_m: float | None = None) -> dict:
     from grasping.sheet import episode, summary, to_json
 
     out = {}
+    tag = "fixed-lift" if fixed_lift_m is not None else "baseline" if baseline else "key-state"
     for name in objects:
-        results = [episode(name, models, seed * 10000 + 100 * k + 7, baseline=baseline) for k in range(trials)]
+        results = [episode(name, models, seed * 10000 + 100 * k + 7, baseline=baseline, fixed_lift_m=fixed_lift_m)
+                   for k in range(trials)]
         out[name] = {**summary(results), "episodes": [to_json(r) for r in results]}
-        print(f"  {'baseline' if baseline else 'key-state'} {name}: {out[name]['successes']}/{trials}",
-              file=sys.stderr, flush=True)
+        print(f"  {tag} {name}: {out[name]['successes']}/{trials}", file=sys.stderr, flush=True)
     return out
 
 
@@ -161,7 +163,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     out: dict = {"parts": parts}
     models = None
-    if any(p in parts for p in ("table2", "baseline", "table5")):
+    if any(p in parts for p in ("table2", "baseline", "fixed", "table5")):
         from grasping.sheet import SheetModels
 
         models = SheetModels.load(args.models)
@@ -180,6 +182,13 @@ def main(argv=None) -> int:
                             seed=args.seed)
         out["baseline"] = {"objects": bl, "success": sum(v["successes"] for v in bl.values())
                            / (len(bl) * args.baseline_trials)}
+    if "fixed" in parts:  # the stand-up without vision: Table II's test episodes, one mean-sized lift
+        from grasping.sheet import mean_demonstrated_lift
+
+        lift = mean_demonstrated_lift(models)
+        fx = stand_up_table(models, TEST_OBJECTS, args.trials, seed=args.seed, fixed_lift_m=lift)
+        out["fixed_lift"] = {"objects": fx, "lift_m": round(lift, 5), "success": sum(v["successes"] for v in fx.values())
+                             / (len(fx) * args.trials)}
     from grasping.cli.sheet import safe_bo_settings
 
     settings = safe_bo_settings(args.no_set_down)

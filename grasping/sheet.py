@@ -244,9 +244,26 @@ def stand_up_every_frame(scene: SheetScene, models: SheetModels, max_seconds: fl
     return commands, False
 
 
+def stand_up_fixed(scene: SheetScene, lift_m: float) -> tuple[list, bool]:
+    """Blind baseline: one ``up`` of ``lift_m`` (m) and end, no image read."""
+    scene.execute("up", lift_m)
+    return [("up", float(lift_m))], True
+
+
+def mean_demonstrated_lift(models: SheetModels) -> float:
+    """The mean ``up`` amount (m) of the key states the generator learned from (the blind
+    baseline's lift)."""
+    grnn = models.generator.grnns_.get("up")
+    if grnn is None:
+        raise InputError("the sheet generator has no 'up' GRNN (no demonstrated lift)")
+    return float(np.mean(grnn.y_))
+
+
 def episode(name: str, models: SheetModels, seed: int, baseline: bool = False,
-            config: SheetTaskConfig = SheetTaskConfig()) -> StandUpResult:
-    """One randomised initial grasp + stand-up of object ``name`` with learned models."""
+            config: SheetTaskConfig = SheetTaskConfig(), fixed_lift_m: float | None = None) -> StandUpResult:
+    """One randomised initial grasp + stand-up of object ``name`` with learned models
+    (``baseline``: the every-frame generator; ``fixed_lift_m``: the learned initial grasp, then
+    the blind fixed lift instead of the generator)."""
     spec = get_object(name)
     if not isinstance(spec, SheetSpec):
         raise InputError(f"--object: expected a sheet preset, got {name!r}")
@@ -255,7 +272,10 @@ def episode(name: str, models: SheetModels, seed: int, baseline: bool = False,
     scene = SheetScene(spec, ep, config, seed=seed)
     try:
         d = initial_grasp(scene, models)
-        commands, judged = (stand_up_every_frame if baseline else stand_up)(scene, models)
+        if fixed_lift_m is not None:
+            commands, judged = stand_up_fixed(scene, fixed_lift_m)
+        else:
+            commands, judged = (stand_up_every_frame if baseline else stand_up)(scene, models)
         ok = scene.standing()
     finally:
         scene.close()
@@ -297,4 +317,5 @@ def to_json(result: StandUpResult) -> dict:
 
 
 __all__ = ["SheetModels", "TrainSettings", "train", "read_demos", "episode", "grasp_block", "initial_grasp",
-           "stand_up", "stand_up_every_frame", "summary", "to_json", "DEFAULT_DIR"]
+           "stand_up", "stand_up_every_frame", "stand_up_fixed", "mean_demonstrated_lift", "summary", "to_json",
+           "DEFAULT_DIR"]
