@@ -119,14 +119,15 @@ def lifted_upright(scene: SheetScene, lift_until_deg: float = LIFT_UNTIL_DEG,
     left short of standing falls back, a few millimetres too high do no harm); once it has
     touched no finger for ``LOST_S`` it stops at once (contacts flicker while the nail starts
     to lift, so one reading without contact is not a lost sheet)."""
-    untouched = [0.0]
+    untouched_s = 0.0
 
     def stop() -> float | None:
+        nonlocal untouched_s
         s = scene.sheet_state()
-        untouched[0] = 0.0 if s.held else untouched[0] + STOP_CHECK_S
+        untouched_s = 0.0 if s.held else untouched_s + STOP_CHECK_S
         if s.tilt_deg >= lift_until_deg:
             return margin_m
-        return 0.0 if untouched[0] >= LOST_S else None
+        return 0.0 if untouched_s >= LOST_S else None
     return stop
 
 

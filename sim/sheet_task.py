@@ -276,7 +276,7 @@ class SheetScene:
         self.world.check_physics([self.body])
         return frames
 
-    def _halt(self, motion: str, overrun_m: float = 0.0) -> None:
+    def _halt(self, motion: str, overrun_m: float) -> None:
         """Retarget a running primitive ``overrun_m`` beyond the stage height (up/down) or the
         finger width (close/open) it has now reached (within the actuator's range)."""
         g = self.gripper
