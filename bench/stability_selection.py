@@ -2,6 +2,7 @@
 
     python bench/stability_selection.py --data DIR [--json]
     python bench/stability_selection.py --data DIR --blocks [--json]   # K / L / S block weights
+    python bench/stability_selection.py --data DIR --residual [--json] # the tactile PCA residual
 
 ``DIR`` is a ``tactile`` dataset. Its trials store what the sensor was given (per-fingertip normal
 force, contact normal, friction force and slip velocity), so they are re-read here with other
@@ -15,6 +16,12 @@ the left-out object's stable and unstable samples: ROC AUC and the best TPR at F
 (the issue's target, on an object the model has not seen), averaged over the three. The unseen
 cup's figures (the model fitted on all training trials, no threshold) are printed next to them
 for reference; they did not take part in the choice.
+
+The response grid and the block weights were run before the features had the tactile PCA's
+residual (``GraspFeatures(tactile_residual=False)``, the seed's 14 numbers) and still use those
+features, so they reproduce the figures they were chosen by. ``--residual`` compares the
+features with and without the per-fingertip residual (the library's default now) on the job's own
+readings, at three ``reg_covar`` values, by the same criterion.
 
 The re-read takes the pad normals from the first sample's fingertip positions (the hand's own
 normals come from the preshape placement 1 mm further out), so the readings differ slightly from
@@ -72,11 +79,11 @@ def _blocks(trials, which: str, stride: int, log_k: bool):
     return (K if log_k else np.exp(K / LINEAR_K_SCALE)), L, S
 
 
-def _fit(trials, reg: float, log_k: bool) -> StabilityPipeline:
+def _fit(trials, reg: float, log_k: bool, residual: bool = False) -> StabilityPipeline:
     est = StabilityEstimator(n_components="bic", max_components=20, reg_covar=reg, threshold_bounds="none",
                              random_state=0)
-    return StabilityPipeline(GraspFeatures(8), est).fit(*_blocks(trials, "positive", 10, log_k),
-                                                          unstable=_blocks(trials, "unstable", 1, log_k))
+    pipe = StabilityPipeline(GraspFeatures(8, tactile_residual=residual), est)
+    return pipe.fit(*_blocks(trials, "positive", 10, log_k), unstable=_blocks(trials, "unstable", 1, log_k))
 
 
 def _roc(pipe, trials, log_k: bool) -> tuple[float, float]:
@@ -86,14 +93,14 @@ def _roc(pipe, trials, log_k: bool) -> tuple[float, float]:
     return auc(fpr, tpr), float(tpr[fpr <= 0.10].max())
 
 
-def evaluate(parts: dict, reg: float, log_k: bool) -> dict:
+def evaluate(parts: dict, reg: float, log_k: bool, residual: bool = False) -> dict:
     train = parts["train"]
     loo = {}
     for obj in ("cola-can", "food-box", "box"):
-        pipe = _fit([t for t in train if t.object != obj], reg, log_k)
+        pipe = _fit([t for t in train if t.object != obj], reg, log_k, residual)
         a, b = _roc(pipe, [t for t in train if t.object == obj], log_k)
         loo[obj] = {"auc": round(a, 4), "best_tpr_at_fpr_0.10": round(b, 4)}
-    cup_auc, cup_b10 = _roc(_fit(train, reg, log_k), parts["unseen"], log_k)
+    cup_auc, cup_b10 = _roc(_fit(train, reg, log_k, residual), parts["unseen"], log_k)
     return {"loo": loo, "loo_auc_mean": round(float(np.mean([v["auc"] for v in loo.values()])), 4),
             "loo_best_tpr_at_fpr_0.10_mean": round(float(np.mean([v["best_tpr_at_fpr_0.10"] for v in loo.values()])), 4),
             "cup_auc": round(cup_auc, 4), "cup_best_tpr_at_fpr_0.10": round(cup_b10, 4)}
@@ -107,8 +114,8 @@ BLOCK_VARIANTS = [(1, 1, 1, 0.05), (1, 0.5, 1, 0.05), (1, 0.3, 1, 0.05), (1, 0.2
 
 
 def _block_roc(fit_trials, eval_trials, scales, reg: float) -> tuple[float, float, int]:
-    """Fit the library's features and a GMM with the K, L, S blocks scaled; ROC on ``eval_trials``."""
-    feats = GraspFeatures(8).fit(*frames(fit_trials, "positive", 10))
+    """Fit the features without the residual and a GMM with the K, L, S blocks scaled; ROC on ``eval_trials``."""
+    feats = GraspFeatures(8, tactile_residual=False).fit(*frames(fit_trials, "positive", 10))
     lay = feats.layout
     c = np.ones(lay.n_features)
     for dims, v in zip((lay.k_dims, lay.l_dims, lay.s_dims), scales):
@@ -154,9 +161,20 @@ def main(argv=None) -> int:
     ap.add_argument("--blocks", action="store_true",
                     help="instead: the library's reading and features with the K, L, S blocks weighted "
                          "(per-block reg_covar), by the same criterion")
+    ap.add_argument("--residual", action="store_true",
+                    help="instead: the job's readings with and without the per-fingertip tactile PCA residual, "
+                         "reg_covar 0.02 / 0.05 / 0.1, by the same criterion")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     trials = load_trials(args.data)
+    if args.residual:
+        parts = split_trials(trials, 0)
+        rows = [{"tactile_residual": res, "reg_covar": reg, **evaluate(parts, reg, True, res)}
+                for res in (False, True) for reg in (0.02, 0.05, 0.1)]
+        out = {"rows": rows, "best_by_criterion": max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"]),
+               "seconds": round(time.perf_counter() - t0, 1)}
+        _report(out, lambda r: f"residual {str(r['tactile_residual']):5s} reg {r['reg_covar']:.2f}", args.json)
+        return 0
     if args.blocks:
         rows = block_rows(split_trials(trials, 0))
         out = {"rows": rows, "best_by_criterion": max(rows, key=lambda r: r["loo_best_tpr_at_fpr_0.10_mean"]),

@@ -35,10 +35,12 @@ MODEL_KIND = "gmm-stability"
 @dataclass(frozen=True)
 class StabilityTrainConfig:
     """Training options: ``stride`` subsamples the stable training frames (100 Hz samples are
-    strongly correlated), ``max_components`` bounds the BIC search, ``reg_covar`` is the variance
-    added to every covariance diagonal in EM (normalised units: the rest lengths are constant
-    within a trial, so without it the components collapse onto the training configurations and
-    any other grasp configuration scores as impossible), ``target_fpr`` is the
+    strongly correlated), ``tactile_residual`` adds the tactile PCA's residual per fingertip to
+    the features (:meth:`learning.tactile_features.TactilePCA.residual`), ``max_components``
+    bounds the BIC search, ``reg_covar`` is the variance added to every covariance diagonal in EM
+    (normalised units: the rest lengths are constant within a trial, so without it the
+    components collapse onto the training configurations and any other grasp configuration
+    scores as impossible), ``target_fpr`` is the
     false-positive rate aimed at when choosing the threshold, ``threshold_trials`` the share of
     training trials kept for choosing it (see :func:`train_stability`), and
     ``threshold_bounds`` ``"none"`` (default) keeps the ROC choice and ``"eq3"`` clips it into
@@ -50,6 +52,7 @@ class StabilityTrainConfig:
     split_seed: int = 0
     stride: int = 10
     n_tactile_components: int = 8
+    tactile_residual: bool = True
     max_components: int = 20
     covariance_type: str = "full"
     reg_covar: float = 0.05
@@ -66,6 +69,7 @@ class StabilityTrainConfig:
         require(self.stride >= 1, "stride", "a positive integer", self.stride)
         require(1 <= self.n_tactile_components <= 57, "n_tactile_components", "an integer in [1, 57]",
                 self.n_tactile_components)
+        require(isinstance(self.tactile_residual, bool), "tactile_residual", "true or false", self.tactile_residual)
         require(1 <= self.max_components <= 64, "max_components", "an integer in [1, 64]", self.max_components)
         require(0 < self.reg_covar < 1, "reg_covar", "a variance in (0, 1) (normalised units)", self.reg_covar)
         require(0 <= self.target_fpr <= 1, "target_fpr", "a fraction in [0, 1]", self.target_fpr)
@@ -96,7 +100,8 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig())
                              target_fpr=config.target_fpr,
                              threshold_bounds=config.threshold_bounds, two_sigma=config.two_sigma,
                              random_state=config.random_state)
-    pipe = StabilityPipeline(GraspFeatures(config.n_tactile_components), est)
+    feats = GraspFeatures(config.n_tactile_components, tactile_residual=config.tactile_residual)
+    pipe = StabilityPipeline(feats, est)
     pipe.fit(*pos, unstable=neg if neg[0].shape[0] else None)
     e = pipe.estimator_
     held_pos, held_neg = frames(held, "positive", config.stride), frames(held, "unstable")

@@ -22,7 +22,7 @@ from learning.stability import StabilityEstimator, restore_metadata
 from learning.tactile_features import GraspFeatures
 
 KIND = "stability-pipeline"
-FORMAT_VERSION = 2  # 2: the stiffness feature is ln K (version 1 held K)
+FORMAT_VERSION = 3  # 3: the tactile PCA residual is a feature; 2: the stiffness feature is ln K (1 held K)
 
 
 class StabilityPipeline:
@@ -40,7 +40,8 @@ class StabilityPipeline:
     def fit(self, K, L, S, unstable: Sequence | None = None) -> "StabilityPipeline":
         """Fit on stable ``(K, L, S)``; ``unstable`` is an optional ``(K_u, L_u, S_u)`` of negatives."""
         template = self.features if self.features is not None else GraspFeatures()
-        feats = GraspFeatures(template.n_tactile_components, template.n_fingers, template.taxels_per_finger)
+        feats = GraspFeatures(template.n_tactile_components, template.n_fingers, template.taxels_per_finger,
+                              template.tactile_residual)
         feats.fit(K, L, S)
         neg = None
         if unstable is not None:
@@ -62,7 +63,7 @@ class StabilityPipeline:
         return self.features_.layout
 
     def transform(self, K, L, S) -> np.ndarray:
-        """Normalised features ``X`` (n, 14)."""
+        """Normalised features ``X`` (n, layout.n_features): 17 by default, 14 without the residuals."""
         self._check_fitted()
         return self.features_.transform(K, L, S)
 
@@ -110,7 +111,8 @@ class StabilityPipeline:
         info = {"config": self.estimator_.get_params(), "data_sha256": self.estimator_.data_sha256_,
                 "scores": self.estimator_.scores(),
                 "features": {"n_tactile_components": f.n_tactile_components, "n_fingers": f.n_fingers,
-                             "taxels_per_finger": f.taxels_per_finger, "stiffness": "ln K (K in N/m)"}}
+                             "taxels_per_finger": f.taxels_per_finger, "tactile_residual": bool(f.tactile_residual),
+                             "stiffness": "ln K (K in N/m)"}}
         info.update(meta or {})
         return save_arrays(path, arrays, kind=KIND, version=FORMAT_VERSION, meta=info)
 

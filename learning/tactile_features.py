@@ -1,14 +1,19 @@
-"""Grasp features of Li et al.: tactile PCA (57 -> 8) and the [-1, 1] min-max normaliser.
+"""Grasp features of Li et al.: tactile PCA (57 -> 8), its residual, the [-1, 1] min-max normaliser.
 
-The feature vector of a grasp is ``X = (K_1..K_F, L_1..L_F, S_1..S_k)`` (:class:`FeatureLayout`,
-F = 3 fingers, k = 8 tactile components: 14 numbers):
+The feature vector of a grasp is ``X = (K_1..K_F, L_1..L_F, S_1..S_k, R_1..R_F)``
+(:class:`FeatureLayout`, F = 3 fingers, k = 8 tactile components and F residuals: 17 numbers):
 
 - ``K`` (n, F): object-level grasp stiffness at each fingertip, N/m, entering as ``ln K``: a
   stiffness is a scale (the grasps of a 10 g and a 150 g object differ by a factor, not by an
   offset), and in ``ln K`` a component's spread is a relative one at every load;
 - ``L`` (n, F): rest lengths, the distance of each fingertip to the virtual-frame centre, m;
 - ``S`` (n, F * taxels) raw tactile readings (sensor units, 19 taxels a finger: 57 numbers),
-  reduced to k components by :class:`TactilePCA`.
+  reduced to k components by :class:`TactilePCA`;
+- ``R`` (n, F): :meth:`TactilePCA.residual` per fingertip, the log of the mean squared reading
+  the k components leave out of that fingertip's taxels (ln counts^2). The components span the
+  stable training grasps' patterns; per-electrode slip vibration and patterns unlike any stable
+  grasp lie outside them, so R tells slip apart at every load (docs/stability.md).
+  ``GraspFeatures(tactile_residual=False)`` leaves it out (the seed's 14 numbers).
 
 :class:`GraspFeatures` fits the PCA and the normaliser on the stable training grasps and maps
 raw ``(K, L, S)`` to normalised ``X``. All state is plain numpy arrays (no pickle).
@@ -93,6 +98,25 @@ class TactilePCA:
         Z = as_matrix(Z, "TactilePCA.inverse_transform Z", n_features=self.components_.shape[0])
         return Z @ self.components_ + self.mean_
 
+    def residual(self, S, n_groups: int = 1) -> np.ndarray:
+        """The log of the mean squared reconstruction error of raw readings ``S`` (n, p), per group
+        of ``p / n_groups`` consecutive readings (a fingertip's taxels): (n, n_groups),
+        ``ln(1 + |S_g - S_hat_g|^2 / ((p - k) / n_groups))`` in ln (sensor units)^2, where ``S_hat``
+        is the projection onto the k components; 0 when they keep every dimension. The 1 (sensor
+        unit)^2 keeps it finite; sensor noise of standard deviation s alone gives about
+        ``ln(1 + s^2)``."""
+        self._check_fitted()
+        S = as_matrix(S, "TactilePCA.residual S", n_features=self.mean_.size)
+        k, p = self.components_.shape
+        g = as_positive_int(n_groups, "TactilePCA.residual n_groups")
+        if p % g:
+            raise InputError(f"TactilePCA.residual: n_groups={g} must divide the {p} readings")
+        if k >= p:
+            return np.zeros((S.shape[0], g))
+        centred = S - self.mean_
+        err = centred - (centred @ self.components_.T) @ self.components_
+        return np.log1p(np.sum(err.reshape(S.shape[0], g, p // g) ** 2, axis=2) / ((p - k) / g))
+
 
 class MinMaxNormaliser:
     """Per-column affine map of the training range ``[lower_, upper_]`` onto ``[-1, 1]``.
@@ -144,10 +168,10 @@ class MinMaxNormaliser:
 @dataclass(frozen=True)
 class FeatureLayout:
     """Column indices of ``X = (K, L, S)``: ``n_fingers`` stiffnesses, ``n_fingers`` rest lengths,
-    ``n_tactile`` tactile components (defaults: 3 + 3 + 8 = 14)."""
+    ``n_tactile`` tactile columns (defaults: 3 + 3 + 11 = 17: 8 components and 3 residuals)."""
 
     n_fingers: int = 3
-    n_tactile: int = 8
+    n_tactile: int = 11
 
     def __post_init__(self) -> None:
         as_positive_int(self.n_fingers, "FeatureLayout n_fingers")
@@ -176,21 +200,32 @@ class FeatureLayout:
 
 
 class GraspFeatures:
-    """Raw ``(K, L, S)`` -> normalised ``X`` (n, 2F + k): ``ln K``, ``L`` and the tactile PCA, then
-    min-max to [-1, 1].
+    """Raw ``(K, L, S)`` -> normalised ``X`` (n, 3F + k): ``ln K``, ``L``, the tactile PCA and its
+    residual per fingertip (:meth:`TactilePCA.residual`; left out with ``tactile_residual=False``:
+    2F + k columns), then min-max to [-1, 1].
 
     Fitted on stable training grasps only (the seed's one-class setting). State: ``pca_``
     (:class:`TactilePCA`) and ``normaliser_`` (:class:`MinMaxNormaliser` over all of X).
     """
 
-    def __init__(self, n_tactile_components: int = 8, n_fingers: int = 3, taxels_per_finger: int = 19):
+    def __init__(self, n_tactile_components: int = 8, n_fingers: int = 3, taxels_per_finger: int = 19,
+                 tactile_residual: bool = True):
         self.n_tactile_components = n_tactile_components
         self.n_fingers = n_fingers
         self.taxels_per_finger = taxels_per_finger
+        self.tactile_residual = tactile_residual
 
     @property
     def layout(self) -> FeatureLayout:
-        return FeatureLayout(self.n_fingers, self.n_tactile_components)
+        residuals = self.n_fingers if self.tactile_residual else 0
+        return FeatureLayout(self.n_fingers, self.n_tactile_components + residuals)
+
+    def _raw(self, K, L, S) -> np.ndarray:
+        """``(ln K, L, PCA(S)[, residual(S)])`` before normalisation (n, 2F + layout.n_tactile)."""
+        cols = [np.log(K), L, self.pca_.transform(S)]
+        if self.tactile_residual:
+            cols.append(self.pca_.residual(S, self.n_fingers))
+        return np.hstack(cols)
 
     def _blocks(self, K, L, S, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         F = as_positive_int(self.n_fingers, "GraspFeatures n_fingers")
@@ -208,8 +243,10 @@ class GraspFeatures:
     def fit(self, K, L, S) -> "GraspFeatures":
         """Fit on stable grasps: ``K`` (n, F) N/m, ``L`` (n, F) m, ``S`` (n, F * taxels) raw."""
         K, L, S = self._blocks(K, L, S, "GraspFeatures.fit")
+        if not isinstance(self.tactile_residual, (bool, np.bool_)):
+            raise InputError(f"GraspFeatures tactile_residual: expected True or False, got {self.tactile_residual!r}")
         self.pca_ = TactilePCA(self.n_tactile_components).fit(S)
-        self.normaliser_ = MinMaxNormaliser().fit(np.hstack([np.log(K), L, self.pca_.transform(S)]))
+        self.normaliser_ = MinMaxNormaliser().fit(self._raw(K, L, S))
         return self
 
     def _check_fitted(self) -> None:
@@ -217,10 +254,11 @@ class GraspFeatures:
             raise InputError("GraspFeatures is not fitted: call fit() or from_arrays() first")
 
     def transform(self, K, L, S) -> np.ndarray:
-        """Normalised features ``X`` (n, 2F + k) of raw ``K`` (n, F), ``L`` (n, F), ``S`` (n, F * taxels)."""
+        """Normalised features ``X`` (n, layout.n_features) of raw ``K`` (n, F), ``L`` (n, F),
+        ``S`` (n, F * taxels)."""
         self._check_fitted()
         K, L, S = self._blocks(K, L, S, "GraspFeatures.transform")
-        return self.normaliser_.transform(np.hstack([np.log(K), L, self.pca_.transform(S)]))
+        return self.normaliser_.transform(self._raw(K, L, S))
 
     def stiffness_to_physical(self, K_norm) -> np.ndarray:
         """Normalised stiffness (n, F) -> N/m (n, F) (``exp`` of the de-normalised ``ln K``)."""
@@ -242,6 +280,7 @@ class GraspFeatures:
             prefix + "pca_total_variance": np.asarray(self.pca_.total_variance_),
             prefix + "norm_lower": self.normaliser_.lower_,
             prefix + "norm_upper": self.normaliser_.upper_,
+            prefix + "tactile_residual": np.asarray(bool(self.tactile_residual)),
         }
 
     @classmethod
@@ -252,12 +291,17 @@ class GraspFeatures:
                                              arrays[prefix + "pca_explained_variance"],
                                              float(arrays[prefix + "pca_total_variance"]))
             norm = MinMaxNormaliser.from_parameters(arrays[prefix + "norm_lower"], arrays[prefix + "norm_upper"])
+            residual = np.asarray(arrays[prefix + "tactile_residual"])
         except KeyError as exc:
             raise InputError(f"GraspFeatures: array {exc.args[0]!r} missing") from None
+        if residual.shape != () or residual.dtype != bool:
+            raise InputError(f"GraspFeatures: array {prefix + 'tactile_residual'!r} must be one boolean, "
+                             f"got dtype {residual.dtype} shape {residual.shape}")
         p, k = pca.mean_.size, pca.components_.shape[0]
-        if p % n_fingers or norm.lower_.size != 2 * n_fingers + k:
+        if p % n_fingers or norm.lower_.size != (2 + bool(residual)) * n_fingers + k:
             raise InputError(f"GraspFeatures: arrays do not fit {n_fingers} fingers (tactile size {p}, "
-                             f"{k} components, {norm.lower_.size} normalised features)")
-        feats = cls(n_tactile_components=k, n_fingers=n_fingers, taxels_per_finger=p // n_fingers)
+                             f"{k} components, residual {bool(residual)}, {norm.lower_.size} normalised features)")
+        feats = cls(n_tactile_components=k, n_fingers=n_fingers, taxels_per_finger=p // n_fingers,
+                    tactile_residual=bool(residual))
         feats.pca_, feats.normaliser_ = pca, norm
         return feats

@@ -35,6 +35,8 @@ def register(top, groups) -> None:
     train.add_argument("--two-sigma", choices=("radius", "mass"), default="radius",
                        help="eq. (3)'s two standard deviations: Mahalanobis 2 (radius, the seed) or the 95.45 %% "
                             "ellipsoid (mass)")
+    train.add_argument("--no-tactile-residual", action="store_true",
+                       help="leave the tactile PCA's residual out of the features (the seed's 14 numbers)")
     add_json_flag(train)
     train.set_defaults(func=_train)
 
@@ -72,7 +74,9 @@ def _train(args: argparse.Namespace) -> int:
                                                  "target_fpr": args.target_fpr,
                                                  "threshold_trials": args.threshold_trials,
                                                  "threshold_bounds": args.threshold_bounds,
-                                                 "two_sigma": args.two_sigma}, source="command line")
+                                                 "two_sigma": args.two_sigma,
+                                                 "tactile_residual": not args.no_tactile_residual},
+                              source="command line")
     pipe, info = train_stability(args.data, config)
     path = pipe.save(args.out, meta={"train": info, "data": str(args.data), "split_seed": args.split_seed})
     figures = {"model": str(path), **info}

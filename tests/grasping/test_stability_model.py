@@ -34,8 +34,18 @@ def test_train_and_evaluate_on_the_tiny_dataset(data):
     assert np.isfinite(pipe.score_samples(*[np.full((1, 3), 20.0), np.full((1, 3), 0.04), np.zeros((1, 57))])).all()
 
 
+def test_train_without_the_tactile_residual_gives_the_seeds_14_features(data):
+    config = StabilityTrainConfig(stride=1, max_components=2, tactile_residual=False)
+    pipe, _ = train_stability(data, config)
+    assert pipe.estimator_.n_features_in_ == 14 and pipe.layout.s_dims == tuple(range(6, 14))
+    full, _ = train_stability(data, StabilityTrainConfig(stride=1, max_components=2))
+    assert full.estimator_.n_features_in_ == 17
+
+
 def test_config_checks():
     with pytest.raises(FieldError):
         StabilityTrainConfig(threshold_bounds="clip")
     with pytest.raises(FieldError):
         StabilityTrainConfig(reg_covar=0.0)
+    with pytest.raises(FieldError):
+        StabilityTrainConfig(tactile_residual="yes")

@@ -27,7 +27,7 @@ def pipe():
 
 
 def test_fit_and_classify(pipe):
-    assert pipe.estimator_.n_features_in_ == 14 and 1 <= pipe.estimator_.n_components_ <= 3
+    assert pipe.estimator_.n_features_in_ == 17 and 1 <= pipe.estimator_.n_components_ <= 3
     a, b = pipe.estimator_.bounds_
     assert a <= pipe.estimator_.threshold_ <= b
     pos = pipe.predict(*_grasps(200, 5))
@@ -35,8 +35,9 @@ def test_fit_and_classify(pipe):
     assert pos.mean() > 0.8 and neg.mean() < 0.2
 
 
-def test_literal_two_sigma_bound_rejects_most_stable_grasps_in_14d():
-    """The seed's e^-2 bound in 14-D sits at Mahalanobis radius 2, where P(chi2_14 < 4) = 0.5 %."""
+def test_literal_two_sigma_bound_rejects_most_stable_grasps_in_17d():
+    """The seed's e^-2 bound in 17-D sits at Mahalanobis radius 2, where P(chi2_17 < 4) = 0.05 %
+    (0.5 % in the seed's 14-D)."""
     pipe = StabilityPipeline(estimator=StabilityEstimator(n_components=1)).fit(*_grasps(400, 0))
     assert pipe.estimator_.threshold_ == pipe.estimator_.bounds_[0]  # m = 1: a = b
     assert pipe.predict(*_grasps(200, 5)).mean() < 0.1

@@ -48,9 +48,34 @@ def test_normaliser_maps_training_range_to_unit_interval():
 
 
 def test_layout():
-    lay = FeatureLayout()
-    assert lay.n_features == 14 and lay.k_dims == (0, 1, 2) and lay.l_dims == (3, 4, 5)
-    assert lay.s_dims == tuple(range(6, 14)) and lay.q_dims == tuple(range(3, 14))
+    lay = FeatureLayout()  # 8 components and one residual per fingertip
+    assert lay.n_features == 17 and lay.k_dims == (0, 1, 2) and lay.l_dims == (3, 4, 5)
+    assert lay.s_dims == tuple(range(6, 17)) and lay.q_dims == tuple(range(3, 17))
+    seed = FeatureLayout(n_tactile=8)
+    assert seed.n_features == 14 and seed.q_dims == tuple(range(3, 14))
+
+
+def test_residual_is_the_log_mean_squared_error_per_fingertip():
+    S = _tactile(60)
+    pca = TactilePCA(3).fit(S)
+    err = (S - pca.inverse_transform(pca.transform(S))).reshape(60, 3, 19)
+    expected = np.log1p((err ** 2).sum(axis=2) / ((57 - 3) / 3))
+    np.testing.assert_allclose(pca.residual(S, 3), expected, rtol=1e-10)
+    np.testing.assert_allclose(pca.residual(S), np.log1p((err ** 2).sum(axis=(1, 2)) / 54)[:, None], rtol=1e-10)
+    assert np.all(TactilePCA(57).fit(_tactile(80)).residual(S) == 0.0)  # nothing left out
+
+
+def test_residual_rises_on_the_fingertip_whose_pattern_leaves_the_subspace():
+    # a per-electrode disturbance (slip vibration) on fingertip 2 only: its residual rises; the
+    # others rise far less (only what the projection onto the components spreads to them)
+    S = _tactile(200)
+    pca = TactilePCA(5).fit(S)
+    shaken = S[:20].copy()
+    shaken[:, 19:38] += np.random.default_rng(1).normal(0, 3.0, size=(20, 19))
+    before, after = pca.residual(S[:20], 3), pca.residual(shaken, 3)
+    assert np.all(after[:, 1] > before[:, 1] + 1.0)  # about ln(1 + 3^2) against ~0
+    rise = after - before
+    assert np.median(rise[:, 1]) > 5.0 * np.median(rise[:, [0, 2]])
 
 
 def test_grasp_features_fit_transform_and_arrays():
@@ -60,15 +85,22 @@ def test_grasp_features_fit_transform_and_arrays():
     S = _tactile(80)
     feats = GraspFeatures().fit(K, L, S)
     X = feats.transform(K, L, S)
-    assert X.shape == (80, 14)
+    assert X.shape == (80, 17) and feats.layout == FeatureLayout()
     np.testing.assert_allclose(X.min(axis=0), -1.0)
     np.testing.assert_allclose(X.max(axis=0), 1.0)
     np.testing.assert_allclose(feats.stiffness_to_physical(X[:, :3]), K)
     np.testing.assert_allclose(feats.rest_length_to_physical(X[:, 3:6]), L)
+    np.testing.assert_allclose(feats.normaliser_.inverse_transform(X[:, 14:], range(14, 17)),
+                               feats.pca_.residual(S, 3))
     arrays = feats.to_arrays()
     assert all(isinstance(v, np.ndarray) and v.dtype != object for v in arrays.values())
     again = GraspFeatures.from_arrays(arrays)
     np.testing.assert_array_equal(again.transform(K, L, S), X)
+    seed = GraspFeatures(tactile_residual=False).fit(K, L, S)
+    assert seed.transform(K, L, S).shape == (80, 14) and seed.layout == FeatureLayout(n_tactile=8)
+    np.testing.assert_array_equal(seed.transform(K, L, S), X[:, :14])
+    again = GraspFeatures.from_arrays(seed.to_arrays())
+    assert again.tactile_residual is False and again.transform(K, L, S).shape == (80, 14)
 
 
 def test_stiffness_enters_as_its_logarithm():
@@ -94,6 +126,8 @@ def test_stiffness_enters_as_its_logarithm():
     lambda: GraspFeatures().fit(np.ones((20, 3)), np.zeros((19, 3)), np.zeros((20, 57))),
     lambda: GraspFeatures().fit(-np.ones((20, 3)), np.zeros((20, 3)), np.zeros((20, 57))),
     lambda: GraspFeatures.from_arrays({}),
+    lambda: TactilePCA(2).fit(np.random.default_rng(0).normal(size=(9, 4))).residual(np.zeros((3, 4)), 3),
+    lambda: GraspFeatures(tactile_residual="yes").fit(np.ones((20, 3)), np.zeros((20, 3)), np.zeros((20, 57))),
 ])
 def test_bad_inputs_raise(call):
     with pytest.raises(InputError):

@@ -39,6 +39,13 @@ def test_train_and_eval_on_the_small_dataset_print_one_json_object(tmp_path):
     assert code == 0, err
     figures = json.loads(out)
     assert len(out.strip().splitlines()) == 1 and "sets" in figures and "estimator" in figures
+    seed = tmp_path / "seed"
+    code, out, err = _cli("train", "stability", "--data", str(data), "--out", str(seed), "--stride", "1",
+                          "--max-components", "2", "--no-tactile-residual", "--json")
+    assert code == 0, err
+    meta = json.loads((tmp_path / "seed.json").read_text())["meta"]["features"]
+    assert meta["tactile_residual"] is False
+    assert json.loads((tmp_path / "m.json").read_text())["meta"]["features"]["tactile_residual"] is True
 
 
 @pytest.mark.slow
