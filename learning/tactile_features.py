@@ -105,17 +105,22 @@ class TactilePCA:
         is the projection onto the k components; 0 when they keep every dimension. The 1 (sensor
         unit)^2 keeps it finite; sensor noise of standard deviation s alone gives about
         ``ln(1 + s^2)``."""
+        return self.transform_with_residual(S, n_groups)[1]
+
+    def transform_with_residual(self, S, n_groups: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`transform` (n, k) and :meth:`residual` (n, n_groups) of ``S`` from one projection."""
         self._check_fitted()
         S = as_matrix(S, "TactilePCA.residual S", n_features=self.mean_.size)
         k, p = self.components_.shape
         g = as_positive_int(n_groups, "TactilePCA.residual n_groups")
         if p % g:
             raise InputError(f"TactilePCA.residual: n_groups={g} must divide the {p} readings")
-        if k >= p:
-            return np.zeros((S.shape[0], g))
         centred = S - self.mean_
-        err = centred - (centred @ self.components_.T) @ self.components_
-        return np.log1p(np.sum(err.reshape(S.shape[0], g, p // g) ** 2, axis=2) / ((p - k) / g))
+        Z = centred @ self.components_.T
+        if k >= p:
+            return Z, np.zeros((S.shape[0], g))
+        err = centred - Z @ self.components_
+        return Z, np.log1p(np.sum(err.reshape(S.shape[0], g, p // g) ** 2, axis=2) / ((p - k) / g))
 
 
 class MinMaxNormaliser:
@@ -222,10 +227,9 @@ class GraspFeatures:
 
     def _raw(self, K, L, S) -> np.ndarray:
         """``(ln K, L, PCA(S)[, residual(S)])`` before normalisation (n, 2F + layout.n_tactile)."""
-        cols = [np.log(K), L, self.pca_.transform(S)]
-        if self.tactile_residual:
-            cols.append(self.pca_.residual(S, self.n_fingers))
-        return np.hstack(cols)
+        if not self.tactile_residual:
+            return np.hstack([np.log(K), L, self.pca_.transform(S)])
+        return np.hstack([np.log(K), L, *self.pca_.transform_with_residual(S, self.n_fingers)])
 
     def _blocks(self, K, L, S, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         F = as_positive_int(self.n_fingers, "GraspFeatures n_fingers")
