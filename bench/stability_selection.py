@@ -3,6 +3,7 @@
     python bench/stability_selection.py --data DIR [--json]
     python bench/stability_selection.py --data DIR --blocks [--json]   # K / L / S block weights
     python bench/stability_selection.py --data DIR --residual [--json] # the tactile PCA residual
+    python bench/stability_selection.py --data DIR --tactile-reg [--json] # the tactile components' floor
 
 ``DIR`` is a ``tactile`` dataset. Its trials store what the sensor was given (per-fingertip normal
 force, contact normal, friction force and slip velocity), so they are re-read here with other
@@ -22,6 +23,14 @@ residual (``GraspFeatures(tactile_residual=False)``, the seed's 14 numbers) and 
 features, so they reproduce the figures they were chosen by. ``--residual`` compares the
 features with and without the per-fingertip residual (the library's default now) on the job's own
 readings, at three ``reg_covar`` values, by the same criterion.
+
+``--tactile-reg`` chooses the EM variance floor of the tactile PCA components
+(``StabilityTrainConfig.tactile_reg_covar``; the other dimensions keep 0.05) with the library's
+whole training path (:func:`grasping.stability_model.fit_stability`: the threshold chosen on
+held-out training trials) in six folds of the training trials: each training object left out,
+and each training object's heaviest training weight left out (the unseen cup's failure: grasps
+heavier than any trained on). Each fold's model scores the left-out trials at its own threshold;
+the criterion is the mean TPR over the six folds, among floors whose mean FPR stays <= 10 %.
 
 The re-read takes the pad normals from the first sample's fingertip positions (the hand's own
 normals come from the preshape placement 1 mm further out), so the readings differ slightly from
@@ -43,6 +52,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from grasping.stability_data import Trial, frames, load_trials, split_trials  # noqa: E402
+from grasping.stability_model import StabilityTrainConfig, fit_stability  # noqa: E402
 from learning.roc import auc, roc_from_scores  # noqa: E402
 from learning.stability import StabilityEstimator  # noqa: E402
 from learning.stability_pipeline import StabilityPipeline  # noqa: E402
@@ -143,6 +153,40 @@ def block_rows(parts: dict) -> list[dict]:
     return rows
 
 
+TACTILE_REG = (0.05, 0.1, 0.2, 0.4)
+TRAINING_OBJECTS = ("cola-can", "food-box", "box")
+
+
+def _rates_at_threshold(pipe: StabilityPipeline, trials) -> dict:
+    pos, neg = frames(trials, "positive"), frames(trials, "unstable")
+    return {"tpr": round(float(np.mean(pipe.predict(*pos) == 1)), 4),
+            "fpr": round(float(np.mean(pipe.predict(*neg) == 1)), 4) if neg[0].shape[0] else None}
+
+
+def tactile_reg_rows(parts: dict) -> list[dict]:
+    """The six folds (object left out, heaviest training weight left out) for each of :data:`TACTILE_REG`."""
+    train, rows = parts["train"], []
+    folds = {f"without {o}": ([t for t in train if t.object != o], [t for t in train if t.object == o])
+             for o in TRAINING_OBJECTS}
+    for o in TRAINING_OBJECTS:
+        w = max(t.weight_index for t in train if t.object == o)
+        out = [t for t in train if t.object == o and t.weight_index == w]
+        folds[f"{o} heaviest ({1000 * out[0].meta['nominal_mass_kg']:.0f} g)"] = (
+            [t for t in train if not (t.object == o and t.weight_index == w)], out)
+    for reg in TACTILE_REG:
+        config = StabilityTrainConfig(tactile_reg_covar=reg)
+        row = {"tactile_reg_covar": reg, "folds": {}}
+        for name, (fit_on, left_out) in folds.items():
+            pipe, info = fit_stability(fit_on, config)
+            row["folds"][name] = {**_rates_at_threshold(pipe, left_out), "components": info["n_components"]}
+        row["mean_tpr"] = round(float(np.mean([f["tpr"] for f in row["folds"].values()])), 4)
+        row["mean_fpr"] = round(float(np.mean([f["fpr"] for f in row["folds"].values()])), 4)
+        pipe, info = fit_stability(train, config)
+        row["cup"] = {**_rates_at_threshold(pipe, parts["unseen"]), "components": info["n_components"]}
+        rows.append(row)
+    return rows
+
+
 def _report(out: dict, label, as_json: bool) -> None:
     """One JSON object, or one line per row: ``label(row)`` and its criterion and cup figures."""
     if as_json:
@@ -164,9 +208,26 @@ def main(argv=None) -> int:
     ap.add_argument("--residual", action="store_true",
                     help="instead: the job's readings with and without the per-fingertip tactile PCA residual, "
                          "reg_covar 0.02 / 0.05 / 0.1, by the same criterion")
+    ap.add_argument("--tactile-reg", action="store_true",
+                    help="instead: the EM variance floor of the tactile PCA components, by six folds of the "
+                         "whole training path (objects and heaviest weights left out)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     trials = load_trials(args.data)
+    if args.tactile_reg:
+        rows = tactile_reg_rows(split_trials(trials, 0))
+        ok = [r for r in rows if r["mean_fpr"] <= 0.10]
+        out = {"rows": rows, "chosen": max(ok, key=lambda r: r["mean_tpr"])["tactile_reg_covar"] if ok else None,
+               "seconds": round(time.perf_counter() - t0, 1)}
+        if args.json:
+            print(json.dumps(out))
+            return 0
+        for r in rows:
+            folds = ", ".join(f"{k} {v['tpr']:.3f}/{v['fpr']:.3f}" for k, v in r["folds"].items())
+            print(f"tactile reg {r['tactile_reg_covar']:.2f}  mean TPR {r['mean_tpr']:.3f} FPR {r['mean_fpr']:.3f} "
+                  f"({folds}) | cup {r['cup']['tpr']:.3f}/{r['cup']['fpr']:.3f}")
+        print(f"chosen: tactile_reg_covar {out['chosen']} ({out['seconds']} s)")
+        return 0
     if args.residual:
         parts = split_trials(trials, 0)
         rows = [{"tactile_residual": res, "reg_covar": reg, **evaluate(parts, reg, True, res)}

@@ -40,7 +40,11 @@ class StabilityTrainConfig:
     bounds the BIC search, ``reg_covar`` is the variance added to every covariance diagonal in EM
     (normalised units: the rest lengths are constant within a trial, so without it the
     components collapse onto the training configurations and any other grasp configuration
-    scores as impossible), ``target_fpr`` is the
+    scores as impossible) on every dimension but the tactile components', which get
+    ``tactile_reg_covar`` (their pattern grows with the grip force, so a wider floor there keeps
+    a grasp heavier than those trained on from reading as impossible, while the stiffness, rest
+    lengths and the tactile residual, which carries the slip, keep the tight one; chosen by
+    ``bench/stability_selection.py --tactile-reg``), ``target_fpr`` is the
     false-positive rate aimed at when choosing the threshold, ``threshold_trials`` the share of
     training trials kept for choosing it (see :func:`train_stability`), and
     ``threshold_bounds`` ``"none"`` (default) keeps the ROC choice and ``"eq3"`` clips it into
@@ -56,6 +60,7 @@ class StabilityTrainConfig:
     max_components: int = 20
     covariance_type: str = "full"
     reg_covar: float = 0.05
+    tactile_reg_covar: float = 0.2
     target_fpr: float = 0.10
     threshold_trials: float = 0.2
     threshold_bounds: str = "none"
@@ -72,35 +77,54 @@ class StabilityTrainConfig:
         require(isinstance(self.tactile_residual, bool), "tactile_residual", "true or false", self.tactile_residual)
         require(1 <= self.max_components <= 64, "max_components", "an integer in [1, 64]", self.max_components)
         require(0 < self.reg_covar < 1, "reg_covar", "a variance in (0, 1) (normalised units)", self.reg_covar)
+        require(0 < self.tactile_reg_covar < 1, "tactile_reg_covar", "a variance in (0, 1) (normalised units)",
+                self.tactile_reg_covar)
         require(0 <= self.target_fpr <= 1, "target_fpr", "a fraction in [0, 1]", self.target_fpr)
         require(0 <= self.threshold_trials < 1, "threshold_trials", "a fraction in [0, 1)", self.threshold_trials)
 
 
+def reg_covar_per_dimension(config: StabilityTrainConfig, features: GraspFeatures) -> list[float]:
+    """The GMM's per-dimension ``reg_covar`` (layout.n_features,): ``tactile_reg_covar`` on the
+    tactile PCA components, ``reg_covar`` on ``ln K``, ``L`` and the residuals."""
+    lay = features.layout
+    reg = np.full(lay.n_features, config.reg_covar)
+    reg[list(lay.s_dims[:features.n_tactile_components])] = config.tactile_reg_covar
+    return [float(v) for v in reg]
+
+
 def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig()) -> tuple[StabilityPipeline, dict]:
     """Fit the pipeline on the training trials of the dataset in ``root``; returns it and a
-    JSON-ready summary (sample counts, BIC choice, threshold, timings).
+    JSON-ready summary (sample counts, BIC choice, threshold, timings). See :func:`fit_stability`."""
+    t0 = time.perf_counter()
+    parts = split_trials(load_trials(root), config.split_seed)
+    pipe, info = fit_stability(parts["train"], config)
+    info["heldout_weights"] = parts["heldout_weights"]
+    info["seconds"] = round(time.perf_counter() - t0, 2)
+    return pipe, info
 
-    With ``threshold_trials > 0`` that share of the training trials (seeded) is kept out of the
+
+def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConfig()) -> tuple[StabilityPipeline, dict]:
+    """Fit the pipeline on the trials ``train`` (:class:`grasping.stability_data.Trial`).
+
+    With ``threshold_trials > 0`` that share of the trials (seeded) is kept out of the
     fit and the threshold is chosen on their samples (ROC at ``target_fpr``, clipped into
     eq. (3)'s bounds with ``threshold_bounds="eq3"``): the estimator's own validation split is
     by sample, and samples of one trial (one grasp configuration) are near copies of each
     other, so a threshold chosen on them is far too optimistic for new configurations.
     """
     t0 = time.perf_counter()
-    parts = split_trials(load_trials(root), config.split_seed)
-    train = parts["train"]
     order = np.random.default_rng(config.random_state).permutation(len(train))
     n_thr = int(round(config.threshold_trials * len(train)))
     held = [train[i] for i in sorted(order[:n_thr])]
     fit = [train[i] for i in sorted(order[n_thr:])]
     pos = frames(fit, "positive", config.stride)
     neg = frames(fit, "unstable")
+    feats = GraspFeatures(config.n_tactile_components, tactile_residual=config.tactile_residual)
     est = StabilityEstimator(n_components="bic", max_components=config.max_components,
-                             covariance_type=config.covariance_type, reg_covar=config.reg_covar,
-                             target_fpr=config.target_fpr,
+                             covariance_type=config.covariance_type,
+                             reg_covar=reg_covar_per_dimension(config, feats), target_fpr=config.target_fpr,
                              threshold_bounds=config.threshold_bounds, two_sigma=config.two_sigma,
                              random_state=config.random_state)
-    feats = GraspFeatures(config.n_tactile_components, tactile_residual=config.tactile_residual)
     pipe = StabilityPipeline(feats, est)
     pipe.fit(*pos, unstable=neg if neg[0].shape[0] else None)
     e = pipe.estimator_
@@ -116,7 +140,7 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig())
         e.threshold_, e.threshold_rule_ = float(t), rule
         e.validation_tpr_, e.validation_fpr_ = rates_at(s_pos, s_neg, e.threshold_)
     info = {"train_trials": len(fit), "threshold_trials": len(held), "stable_samples": int(pos[0].shape[0]),
-            "unstable_samples": int(neg[0].shape[0]), "heldout_weights": parts["heldout_weights"],
+            "unstable_samples": int(neg[0].shape[0]),
             "n_components": int(e.n_components_), "bic": [float(b) for b in e.bic_],
             "bic_components": [int(c) for c in e.bic_components_], **e.scores(),
             "tactile_variance_explained": float(np.sum(pipe.features_.pca_.explained_variance_ratio_)),

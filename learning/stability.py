@@ -72,7 +72,8 @@ class StabilityEstimator:
     max_components : largest count tried by BIC (capped at the number of training samples).
     covariance_type : EM covariance form (``full``, ``tied``, ``diag``, ``spherical``); stored
         as full (m, d, d) matrices either way.
-    reg_covar : added to covariance diagonals during EM (units of X squared).
+    reg_covar : added to covariance diagonals during EM (units of X squared): one number for every
+        dimension, or a sequence of d positive numbers, one per dimension (see :meth:`fit`).
     target_fpr : false-positive rate aimed at on the validation negatives when choosing the threshold.
     validation_fraction : share of X held out (seeded) for threshold selection; 0 uses the
         training samples (optimistic).
@@ -94,7 +95,7 @@ class StabilityEstimator:
     """
 
     def __init__(self, n_components: int | str = "bic", max_components: int = 20, covariance_type: str = "full",
-                 reg_covar: float = 1e-6, target_fpr: float = 0.10, validation_fraction: float = 0.25,
+                 reg_covar: float | Sequence[float] = 1e-6, target_fpr: float = 0.10, validation_fraction: float = 0.25,
                  fallback_tpr: float = 0.90, threshold_bounds: str = "eq3", two_sigma: str = "radius",
                  n_init: int = 1, max_iter: int = 200, random_state: int = 0):
         self.n_components = n_components
@@ -112,11 +113,37 @@ class StabilityEstimator:
 
     # ------------------------------------------------------------------ configuration
     def get_params(self) -> dict[str, Any]:
-        """The hyperparameters (JSON-serialisable)."""
-        return {k: getattr(self, k) for k in ("n_components", "max_components", "covariance_type", "reg_covar",
+        """The hyperparameters (JSON-serialisable; a per-dimension ``reg_covar`` as a list)."""
+        params = {k: getattr(self, k) for k in ("n_components", "max_components", "covariance_type", "reg_covar",
                                               "target_fpr", "validation_fraction", "fallback_tpr",
                                               "threshold_bounds", "two_sigma", "n_init", "max_iter",
                                               "random_state")}
+        if not np.isscalar(params["reg_covar"]):
+            params["reg_covar"] = [float(v) for v in np.asarray(params["reg_covar"], dtype=float).ravel()]
+        return params
+
+    def _reg_covar(self, d: int | None = None) -> np.ndarray | float:
+        """``reg_covar`` checked: a float, or a (d,) array of positive per-dimension values."""
+        r = self.reg_covar
+        if isinstance(r, (bool, np.bool_)) or isinstance(r, str):
+            raise InputError(f"StabilityEstimator reg_covar: expected a number >= 0 or a sequence of positive "
+                             f"numbers, got {r!r}")
+        if np.isscalar(r):
+            if not isinstance(r, (int, float, np.integer, np.floating)) or not r >= 0:
+                raise InputError(f"StabilityEstimator reg_covar: expected a number >= 0, got {r!r}")
+            return float(r)
+        try:
+            arr = np.asarray(r, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"StabilityEstimator reg_covar: expected a number >= 0 or a sequence of positive "
+                             f"numbers, got {r!r}") from None
+        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise InputError(f"StabilityEstimator reg_covar: a per-dimension reg_covar must be a 1-D sequence of "
+                             f"positive numbers, got {r!r}")
+        if d is not None and arr.size != d:
+            raise InputError(f"StabilityEstimator reg_covar: expected {d} per-dimension values (one per column "
+                             f"of X), got {arr.size}")
+        return arr
 
     def _check_two_sigma(self) -> None:
         if self.two_sigma not in TWO_SIGMA_MODES:
@@ -135,8 +162,7 @@ class StabilityEstimator:
         if self.covariance_type not in COVARIANCE_TYPES:
             raise InputError(f"StabilityEstimator covariance_type: expected one of {COVARIANCE_TYPES}, "
                              f"got {self.covariance_type!r}")
-        if isinstance(self.reg_covar, bool) or not isinstance(self.reg_covar, (int, float)) or self.reg_covar < 0:
-            raise InputError(f"StabilityEstimator reg_covar: expected a number >= 0, got {self.reg_covar!r}")
+        self._reg_covar()
         as_fraction(self.target_fpr, "StabilityEstimator target_fpr")
         as_fraction(self.validation_fraction, "StabilityEstimator validation_fraction", high_open=True)
         as_fraction(self.fallback_tpr, "StabilityEstimator fallback_tpr")
@@ -153,6 +179,14 @@ class StabilityEstimator:
     def fit(self, X, X_unstable=None) -> "StabilityEstimator":
         """Fit on stable grasps ``X`` (n, d); ``X_unstable`` (n_u, d) are negatives for the ROC.
 
+        With a per-dimension ``reg_covar`` r (d,), EM runs on ``X`` with column j scaled by
+        ``c_j = sqrt(min(r) / r_j)`` and the scalar floor ``min(r)``, and the mixture is mapped
+        back (means / c, covariances / (c c^T)): each M-step covariance is then the data's plus
+        ``r_j`` on diagonal j in the units of ``X``. The k-means initialisation, and the shape
+        constraint of a ``tied``/``diag``/``spherical`` fit, apply in the scaled space. ``bic_``
+        is reported in the units of ``X`` (the scaling moves every count's BIC by the same
+        ``2 n sum(ln c)``, so the choice is unchanged).
+
         Returns ``self``.
         """
         from sklearn.mixture import GaussianMixture
@@ -163,23 +197,26 @@ class StabilityEstimator:
             X_unstable, "StabilityEstimator.fit X_unstable (unstable grasps)", n_features=X.shape[1])
         if neg is not None and neg.shape[0] == 0:
             neg = None
+        reg = self._reg_covar(X.shape[1])
+        scale = np.ones(X.shape[1]) if np.isscalar(reg) else np.sqrt(reg.min() / reg)
         tr, va = validation_split(X.shape[0], float(self.validation_fraction), int(self.random_state))
         X_tr = X[tr]
         X_va = X[va] if va.size else X_tr
         candidates = self._candidates(X_tr.shape[0])
         bics, best = [], None
+        bic_shift = -2.0 * X_tr.shape[0] * float(np.sum(np.log(scale)))
         for k in candidates:
             gm = GaussianMixture(n_components=k, covariance_type=self.covariance_type,
-                                 reg_covar=float(self.reg_covar), n_init=int(self.n_init),
+                                 reg_covar=float(np.min(reg)), n_init=int(self.n_init),
                                  max_iter=int(self.max_iter), random_state=int(self.random_state))
-            gm.fit(X_tr)
-            bics.append(float(gm.bic(X_tr)))
+            gm.fit(X_tr * scale)
+            bics.append(float(gm.bic(X_tr * scale)) + bic_shift)
             if best is None or bics[-1] < best[0]:
                 best = (bics[-1], gm)
         gm = best[1]
         m, d = gm.means_.shape
         covs = gmm_math.to_full_covariances(gm.covariances_, self.covariance_type, m, d)
-        self._set_parameters(gm.weights_, gm.means_, covs)
+        self._set_parameters(gm.weights_, gm.means_ / scale, covs / np.outer(scale, scale))
         self.bic_ = np.asarray(bics)
         self.bic_components_ = np.asarray(candidates)
         score = lambda A: gmm_math.log_mixture(A, self.weights_, self.means_, self._chols)  # noqa: E731
@@ -389,8 +426,9 @@ def restore_metadata(est: StabilityEstimator, meta: Mapping[str, Any], source: s
     """
     config = meta.get("config", {}) if isinstance(meta, Mapping) else {}
     for key in est.get_params():
-        if isinstance(config, Mapping) and isinstance(config.get(key), (int, float, str)):
-            setattr(est, key, config[key])
+        value = config.get(key) if isinstance(config, Mapping) else None
+        if isinstance(value, (int, float, str)) or (key == "reg_covar" and isinstance(value, list)):
+            setattr(est, key, value)
     scores = meta.get("scores", {}) if isinstance(meta, Mapping) else {}
     if isinstance(scores, Mapping):
         for key in ("validation_tpr", "validation_fpr"):

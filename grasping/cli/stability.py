@@ -35,6 +35,10 @@ def register(top, groups) -> None:
     train.add_argument("--two-sigma", choices=("radius", "mass"), default="radius",
                        help="eq. (3)'s two standard deviations: Mahalanobis 2 (radius, the seed) or the 95.45 %% "
                             "ellipsoid (mass)")
+    train.add_argument("--reg-covar", type=float, default=0.05,
+                       help="EM variance floor on ln K, L and the tactile residuals (normalised units; default 0.05)")
+    train.add_argument("--tactile-reg-covar", type=float, default=0.2,
+                       help="EM variance floor on the tactile PCA components (default 0.2; 0.05 = one floor for all)")
     train.add_argument("--no-tactile-residual", action="store_true",
                        help="leave the tactile PCA's residual out of the features (the seed's 14 numbers)")
     add_json_flag(train)
@@ -75,6 +79,8 @@ def _train(args: argparse.Namespace) -> int:
                                                  "threshold_trials": args.threshold_trials,
                                                  "threshold_bounds": args.threshold_bounds,
                                                  "two_sigma": args.two_sigma,
+                                                 "reg_covar": args.reg_covar,
+                                                 "tactile_reg_covar": args.tactile_reg_covar,
                                                  "tactile_residual": not args.no_tactile_residual},
                               source="command line")
     pipe, info = train_stability(args.data, config)

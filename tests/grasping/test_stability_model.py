@@ -6,7 +6,10 @@ import pytest
 from graspchain.errors import FieldError
 from grasping.dataset.runner import run_job
 from grasping.dataset.spec import load_job
-from grasping.stability_model import StabilityTrainConfig, evaluate_stability, strip_curves, train_stability
+from grasping.stability_data import load_trials, split_trials
+from grasping.stability_model import (StabilityTrainConfig, evaluate_stability, fit_stability, reg_covar_per_dimension,
+                                      strip_curves, train_stability)
+from learning.tactile_features import GraspFeatures
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -42,6 +45,21 @@ def test_train_without_the_tactile_residual_gives_the_seeds_14_features(data):
     assert full.estimator_.n_features_in_ == 17
 
 
+def test_the_tactile_components_get_their_own_variance_floor(data):
+    config = StabilityTrainConfig(stride=1, max_components=2, reg_covar=0.05, tactile_reg_covar=0.3)
+    assert reg_covar_per_dimension(config, GraspFeatures()) == [0.05] * 6 + [0.3] * 8 + [0.05] * 3
+    assert reg_covar_per_dimension(config, GraspFeatures(tactile_residual=False)) == [0.05] * 6 + [0.3] * 8
+    pipe, _ = train_stability(data, config)
+    assert pipe.estimator_.get_params()["reg_covar"] == reg_covar_per_dimension(config, GraspFeatures())
+    # each component's variance on a dimension is at least that dimension's floor
+    diag = np.diagonal(pipe.estimator_.covariances_, axis1=1, axis2=2)
+    assert np.all(diag[:, 6:14] >= 0.3 - 1e-9) and np.all(diag >= 0.05 - 1e-9)
+    # fit_stability on the training trials is what train_stability fits
+    again, _ = fit_stability(split_trials(load_trials(data), 0)["train"], config)
+    np.testing.assert_array_equal(again.estimator_.covariances_, pipe.estimator_.covariances_)
+    assert again.estimator_.threshold_ == pipe.estimator_.threshold_
+
+
 def test_config_checks():
     with pytest.raises(FieldError):
         StabilityTrainConfig(threshold_bounds="clip")
@@ -49,3 +67,5 @@ def test_config_checks():
         StabilityTrainConfig(reg_covar=0.0)
     with pytest.raises(FieldError):
         StabilityTrainConfig(tactile_residual="yes")
+    with pytest.raises(FieldError):
+        StabilityTrainConfig(tactile_reg_covar=1.5)

@@ -237,7 +237,8 @@ def test_from_parameters_validates(args):
 @pytest.mark.parametrize("params", [
     {"n_components": 0}, {"n_components": "aic"}, {"covariance_type": "foo"}, {"target_fpr": 2.0},
     {"validation_fraction": 1.0}, {"threshold_bounds": "tight"}, {"max_components": 0}, {"reg_covar": -1.0},
-    {"two_sigma": "wide"},
+    {"two_sigma": "wide"}, {"reg_covar": [0.1, 0.0]}, {"reg_covar": [0.1, 0.2, 0.3]}, {"reg_covar": "0.1"},
+    {"reg_covar": [[0.1, 0.2]]}, {"reg_covar": True},
 ])
 def test_bad_hyperparameters_raise(params):
     with pytest.raises(InputError):
@@ -259,3 +260,31 @@ def test_other_covariance_types_become_full():
         e = StabilityEstimator(n_components=3, covariance_type=ctype).fit(X)
         assert e.covariances_.shape == (3, 2, 2)
         assert e.bounds_[0] <= e.threshold_ <= e.bounds_[1]
+
+
+def test_per_dimension_reg_covar_adds_its_floor_to_each_diagonal():
+    # one component: EM ends at the sample mean and the (biased) sample covariance + diag(r)
+    X = np.random.default_rng(5).normal(size=(200, 3)) * [1.0, 0.3, 2.0] + [0.0, 1.0, -1.0]
+    r = np.array([0.05, 0.2, 0.5])
+    e = StabilityEstimator(n_components=1, reg_covar=r, validation_fraction=0.0).fit(X)
+    np.testing.assert_allclose(e.means_[0], X.mean(axis=0), atol=1e-9)
+    np.testing.assert_allclose(e.covariances_[0], np.cov(X.T, bias=True) + np.diag(r), atol=1e-9)
+    # bic_ is in the units of X: -2 log-likelihood + (d + d (d + 1) / 2) ln n
+    n, d = X.shape
+    expected = -2.0 * e.score_samples(X).sum() + (d + d * (d + 1) / 2) * np.log(n)
+    assert e.bic_[0] == pytest.approx(expected, rel=1e-9)
+    # equal values are the scalar floor
+    a = StabilityEstimator(max_components=3, reg_covar=[0.1] * 3).fit(X)
+    b = StabilityEstimator(max_components=3, reg_covar=0.1).fit(X)
+    np.testing.assert_allclose(a.covariances_, b.covariances_)
+    np.testing.assert_allclose(a.bic_, b.bic_)
+    assert a.get_params()["reg_covar"] == [0.1, 0.1, 0.1]
+
+
+def test_per_dimension_reg_covar_survives_save_and_load(tmp_path):
+    X, neg = _scaled_blobs()
+    est = StabilityEstimator(max_components=3, reg_covar=[0.01, 0.3]).fit(X, neg)
+    back = StabilityEstimator.load(est.save(tmp_path / "stab"))
+    assert back.get_params()["reg_covar"] == [0.01, 0.3]
+    refit = StabilityEstimator(**back.get_params()).fit(X, neg)
+    np.testing.assert_allclose(refit.covariances_, est.covariances_)

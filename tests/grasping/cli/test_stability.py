@@ -22,6 +22,9 @@ def test_bad_inputs_are_one_line_errors_with_exit_code_2(tmp_path):
     code, _, err = _cli("eval", "adaptation", "--object", "bottle-a", "--model", str(tmp_path / "none.npz"))
     assert code == 2 and "Traceback" not in err
     assert main(["eval", "adaptation", "--runs", "0"]) == 2
+    code, out, err = _cli("train", "stability", "--data", str(tmp_path), "--tactile-reg-covar", "1.5")
+    assert code == 2 and out == "" and "tactile_reg_covar" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.slow
@@ -45,7 +48,9 @@ def test_train_and_eval_on_the_small_dataset_print_one_json_object(tmp_path):
     assert code == 0, err
     meta = json.loads((tmp_path / "seed.json").read_text())["meta"]["features"]
     assert meta["tactile_residual"] is False
-    assert json.loads((tmp_path / "m.json").read_text())["meta"]["features"]["tactile_residual"] is True
+    side = json.loads((tmp_path / "m.json").read_text())["meta"]
+    assert side["features"]["tactile_residual"] is True
+    assert side["config"]["reg_covar"] == [0.05] * 6 + [0.2] * 8 + [0.05] * 3
 
 
 @pytest.mark.slow
