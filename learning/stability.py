@@ -1,12 +1,13 @@
 """One-class grasp-stability estimator of Li et al.: a GMM on stable grasps, eqs. (1)-(6).
 
 :class:`StabilityEstimator` works on already featurised, normalised data ``X`` (n, d) (for the
-seed d = 14, see :class:`learning.tactile_features.FeatureLayout`); raw ``(K, L, S)`` go through
-:class:`learning.stability_pipeline.StabilityPipeline`.
+seed d = 14, with the tactile residual 17, see :class:`learning.tactile_features.FeatureLayout`);
+raw ``(K, L, S)`` go through :class:`learning.stability_pipeline.StabilityPipeline`.
 
 - Fit: the number of components by BIC over ``1..max_components`` on a seeded training split of X
-  (EM by scikit-learn), then only ``weights_`` (m,), ``means_`` (m, d), ``covariances_``
-  (m, d, d) are kept; every later number is computed here with numpy/scipy.
+  (EM by scikit-learn; ``reg_covar`` one variance floor, or one per dimension), then only
+  ``weights_`` (m,), ``means_`` (m, d), ``covariances_`` (m, d, d) are kept; every later number is
+  computed here with numpy/scipy.
 - Threshold (eq. 3): on the **natural-log** likelihood. ``bounds_ = (log a, log b)`` with
   ``log Lik_2sigma(i) = -d/2 log 2pi - 1/2 log|Sigma_i| - r2/2``, the log density of component i
   alone (no prior) at squared Mahalanobis distance ``r2`` from its mean: ``r2 = 4`` (the seed's
@@ -115,9 +116,9 @@ class StabilityEstimator:
     def get_params(self) -> dict[str, Any]:
         """The hyperparameters (JSON-serialisable; a per-dimension ``reg_covar`` as a list)."""
         params = {k: getattr(self, k) for k in ("n_components", "max_components", "covariance_type", "reg_covar",
-                                              "target_fpr", "validation_fraction", "fallback_tpr",
-                                              "threshold_bounds", "two_sigma", "n_init", "max_iter",
-                                              "random_state")}
+                                                "target_fpr", "validation_fraction", "fallback_tpr",
+                                                "threshold_bounds", "two_sigma", "n_init", "max_iter",
+                                                "random_state")}
         if not np.isscalar(params["reg_covar"]):
             params["reg_covar"] = [float(v) for v in np.asarray(params["reg_covar"], dtype=float).ravel()]
         return params
@@ -125,7 +126,7 @@ class StabilityEstimator:
     def _reg_covar(self, d: int | None = None) -> np.ndarray | float:
         """``reg_covar`` checked: a float, or a (d,) array of positive per-dimension values."""
         r = self.reg_covar
-        if isinstance(r, (bool, np.bool_)) or isinstance(r, str):
+        if isinstance(r, (bool, np.bool_, str)):
             raise InputError(f"StabilityEstimator reg_covar: expected a number >= 0 or a sequence of positive "
                              f"numbers, got {r!r}")
         if np.isscalar(r):
