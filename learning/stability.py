@@ -205,13 +205,14 @@ class StabilityEstimator:
         X_va = X[va] if va.size else X_tr
         candidates = self._candidates(X_tr.shape[0])
         bics, best = [], None
+        X_em = X_tr * scale
         bic_shift = -2.0 * X_tr.shape[0] * float(np.sum(np.log(scale)))
         for k in candidates:
             gm = GaussianMixture(n_components=k, covariance_type=self.covariance_type,
                                  reg_covar=float(np.min(reg)), n_init=int(self.n_init),
                                  max_iter=int(self.max_iter), random_state=int(self.random_state))
-            gm.fit(X_tr * scale)
-            bics.append(float(gm.bic(X_tr * scale)) + bic_shift)
+            gm.fit(X_em)
+            bics.append(float(gm.bic(X_em)) + bic_shift)
             if best is None or bics[-1] < best[0]:
                 best = (bics[-1], gm)
         gm = best[1]
