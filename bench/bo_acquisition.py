@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 from learning.acquisition import maximize_acquisition, mean_threshold  # noqa: E402
 from learning.bo import BayesianOptimizer, hey5_domain  # noqa: E402
 from learning.gridpost import DomainPosterior  # noqa: E402
-from learning.parallel import default_jobs  # noqa: E402
+from learning.threads import default_jobs  # noqa: E402
 
 
 def seed_like_penalty(X: np.ndarray) -> np.ndarray:

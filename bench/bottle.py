@@ -39,8 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from graspchain.io import atomic_write_json, read_json  # noqa: E402
-from grasping.pour import Episode, run_episode  # noqa: E402
-from grasping.pour_jobs import TrialLog, _summary, evaluate, resolve_policy, run_samples, train_bo  # noqa: E402
+from grasping.pour.episodes import Episode, run_episode  # noqa: E402
+from grasping.pour.jobs import TrialLog, _summary, evaluate, resolve_policy, run_samples, train_bo  # noqa: E402
 from learning.bo import BayesianOptimizer, hey5_domain  # noqa: E402
 from sim.objects.squeezable import SEED001_BOTTLES, measure_force_deflection, squeezable  # noqa: E402
 from sim.tasks.pour import SUCCESS_PENALTY  # noqa: E402
@@ -251,7 +251,7 @@ def bench_efficiency(peers: list[str], n: int, seeds: list[int], workers: int, b
     a local instance or a shared filesystem); per method the first full-task success and the
     share of successful trials within ``n``, per seed and over the seeds. A run that never
     succeeds counts as first success ``n + 1`` in the mean."""
-    from grasping.parallel import imap_unordered
+    from grasping.backends import imap_unordered
 
     methods = ["ours"] + peers
     tasks = [(m, bottle, s, n) for s in seeds for m in methods]

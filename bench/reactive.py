@@ -36,8 +36,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasping.reactive import STATE_NAMES  # noqa: E402
-from grasping.reactive_tuning import (evaluate, load_gains, read_training, run_cycle, save_gains,  # noqa: E402
+from grasping.reactive.controller import STATE_NAMES  # noqa: E402
+from grasping.reactive.tuning import (evaluate, load_gains, read_training, run_cycle, save_gains,  # noqa: E402
                                       search_space, train, trained_path)
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
@@ -187,7 +187,7 @@ def _grid_cycle(_ctx, task: tuple) -> dict:
 
 
 def fig47(obj: str, img: Path, workers: int = 1) -> dict:
-    from grasping.parallel import imap_ordered
+    from grasping.backends import imap_ordered
 
     axes = search_space().domain().axes
     picks = [a[[len(a) // 6, len(a) // 2, len(a) - 1 - len(a) // 6]] for a in axes]

@@ -116,7 +116,7 @@ def pour_trial_seconds(n: int = 2) -> dict:
     """Wall time of one seed-001 episode (scene, render, perception, physics trial) in process,
     with the global model's validated theta for bottle D: the whole task runs (the longest
     episodes; an early failure costs about a second of simulation)."""
-    from grasping.pour import Episode, run_episode
+    from grasping.pour.episodes import Episode, run_episode
 
     times, stages = [], []
     for seed in range(n):

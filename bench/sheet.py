@@ -63,7 +63,7 @@ def thin_sheet_sweep(thicknesses_mm=(0.2, 0.3, 0.5, 1.0, 2.0, 3.0), masses_kg=(0
 
 def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: int = 0,
                    fixed_lift_m: float | None = None) -> dict:
-    from grasping.sheet import episode, summary, to_json
+    from grasping.sheet.standup import episode, summary, to_json
 
     out = {}
     tag = "fixed-lift" if fixed_lift_m is not None else "baseline" if baseline else "key-state"
@@ -77,7 +77,7 @@ def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: i
 
 def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
     from grasping.cli.sheet import rotation_json, safe_bo_settings
-    from grasping.rotation import optimise_rotation
+    from grasping.sheet.rotation import optimise_rotation
     from sim.objects import get
 
     out = {}
@@ -94,8 +94,8 @@ def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
 
 def combined_table(models, objects, trials: int, seed: int = 0, settings=None) -> dict:
     from grasping.cli.sheet import rotation_json, safe_bo_settings
-    from grasping.rotation import optimise_rotation
-    from grasping.sheet import episode, to_json
+    from grasping.sheet.rotation import optimise_rotation
+    from grasping.sheet.standup import episode, to_json
     from sim.objects import get
 
     out = {}
@@ -164,7 +164,7 @@ def main(argv=None) -> int:
     out: dict = {"parts": parts}
     models = None
     if any(p in parts for p in ("table2", "baseline", "fixed", "table5")):
-        from grasping.sheet import SheetModels
+        from grasping.sheet.standup import SheetModels
 
         models = SheetModels.load(args.models)
         out["training"] = models.info
@@ -183,7 +183,7 @@ def main(argv=None) -> int:
         out["baseline"] = {"objects": bl, "success": sum(v["successes"] for v in bl.values())
                            / (len(bl) * args.baseline_trials)}
     if "fixed" in parts:  # the stand-up without vision: Table II's test episodes, one mean-sized lift
-        from grasping.sheet import mean_demonstrated_lift
+        from grasping.sheet.standup import mean_demonstrated_lift
 
         lift = mean_demonstrated_lift(models)
         fx = stand_up_table(models, TEST_OBJECTS, args.trials, seed=args.seed, fixed_lift_m=lift)

@@ -15,7 +15,7 @@
 2. Negatives: the share classified stable and the impedance/exploration split of the rest
    (seed: 8.70 %, 33.70 %, 57.60 %).
 3. Table II: the supported weight without adaptation and with each controller of
-   ``grasping.adaptation.PRESETS`` (the seed's rule, stiffen-first, stiffness-only) on the same
+   ``grasping.stability.adaptation.PRESETS`` (the seed's rule, stiffen-first, stiffness-only) on the same
    grasps, ``--runs`` runs per object, mean ± std and the ratios (seed: cola can 17.2/69.0, food box 12.8/84.0, box 37.2/121.2,
    cup 15.0/146.4 g).
 4. The response of eq. (6) to weight poured in at constant stiffness (the loading negatives).
@@ -39,10 +39,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from grasping.cli.stability import summarise  # noqa: E402
-from grasping.stability_model import StabilityTrainConfig, evaluate_stability, strip_curves, train_stability  # noqa
-from grasping.stability_data import load_trials  # noqa: E402
-from grasping.adaptation import PRESETS  # noqa: E402
-from grasping.supported_weight import WeightTestConfig, paired_runs  # noqa: E402
+from grasping.stability.model import StabilityTrainConfig, evaluate_stability, strip_curves, train_stability  # noqa
+from grasping.stability.data import load_trials  # noqa: E402
+from grasping.stability.adaptation import PRESETS  # noqa: E402
+from grasping.stability.supported_weight import WeightTestConfig, paired_runs  # noqa: E402
 from learning.stability_pipeline import StabilityPipeline  # noqa: E402
 
 SEED = {"gmm": {"tpr": 0.8227, "fpr": 0.1501}, "svm": {"tpr": 0.8466, "fpr": 0.2972},
@@ -73,7 +73,7 @@ def bench_estimators(data: str, model: str | None, plots: str | None,
     if model:
         out["chosen"] = {"model": model, **strip_curves(evaluate_stability(chosen, data))}
     if plots:
-        from grasping.stability_plots import plot_density, plot_roc
+        from grasping.stability.plots import plot_density, plot_roc
 
         out["plots"] = [str(plot_roc(roc_figures, plots)), str(plot_density(chosen, data, plots))]
     return out, chosen
@@ -106,7 +106,7 @@ def bench_gmr_response(pipe, data: str) -> dict:
 
 def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | None, workers: int = 2) -> dict:
     """Table II: every run without adaptation and with each controller of
-    :data:`grasping.adaptation.PRESETS`, on the same grasps (same ``K_min``)."""
+    :data:`grasping.stability.adaptation.PRESETS`, on the same grasps (same ``K_min``)."""
     config = WeightTestConfig(rate_kgps=rate_gps / 1000.0)
     table, logs = {}, {}
     for name in objects:
@@ -123,7 +123,7 @@ def bench_table2(model: str, objects, runs: int, rate_gps: float, plots: str | N
            "controllers": {c: {**dataclasses.asdict(s), "f_max": None if s.f_max is None else str(s.f_max)}
                            for c, s in PRESETS.items()}}
     if plots:
-        from grasping.stability_plots import plot_adaptation_path, plot_supported_weight
+        from grasping.stability.plots import plot_adaptation_path, plot_supported_weight
 
         first = "cup" if "cup" in logs else objects[0]
         pipe = StabilityPipeline.load(model)

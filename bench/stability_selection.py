@@ -26,7 +26,7 @@ readings, at three ``reg_covar`` values, by the same criterion.
 
 ``--tactile-reg`` chooses the EM variance floor of the tactile PCA components
 (``StabilityTrainConfig.tactile_reg_covar``; the other dimensions keep 0.05) with the library's
-whole training path (:func:`grasping.stability_model.fit_stability`: the threshold chosen on
+whole training path (:func:`grasping.stability.model.fit_stability`: the threshold chosen on
 held-out training trials) in six folds of the training trials: each training object left out,
 and each training object's heaviest training weight left out (the unseen cup's failure: grasps
 heavier than any trained on). Each fold's model scores the left-out trials at its own threshold;
@@ -51,8 +51,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasping.stability_data import Trial, frames, load_trials, split_trials  # noqa: E402
-from grasping.stability_model import StabilityTrainConfig, fit_stability  # noqa: E402
+from grasping.stability.data import Trial, frames, load_trials, split_trials  # noqa: E402
+from grasping.stability.model import StabilityTrainConfig, fit_stability  # noqa: E402
 from learning.roc import auc, roc_from_scores  # noqa: E402
 from learning.stability import StabilityEstimator  # noqa: E402
 from learning.stability_pipeline import StabilityPipeline  # noqa: E402

@@ -15,7 +15,7 @@
    - ``impedance``: the three-fingertip impedance hand holds the same bottle, empty, at the
      planned stiffness while liquid is poured in at ``liquid_rate_kgps`` until the grasp
      slips steadily, is lost, or 200 g are in; once with the GMM monitoring and adapting
-     the grasp (:class:`grasping.adaptation.GraspAdaptation`, :data:`DEMO_CONTROLLER`) and
+     the grasp (:class:`grasping.stability.adaptation.GraspAdaptation`, :data:`DEMO_CONTROLLER`) and
      once without, so the liquid
      held is compared in one run (the seed's Table II protocol, one run each);
    - ``sheet``: the sheet's learned initial grasp (AE + GRNN on the back IR image), the
@@ -44,7 +44,7 @@ from sim.world import World
 DEMO_BOTTLE = "bottle-d"
 DEMO_SHEET = "pillbox"
 DEMO_CONTROLLER = "stiffness-only"
-"""The adaptation controller of the impedance part (:data:`grasping.adaptation.PRESETS`): the one
+"""The adaptation controller of the impedance part (:data:`grasping.stability.adaptation.PRESETS`): the one
 that meets the Table II target (docs/stability.md)."""
 DEMO_SCENE = SceneConfig(objects=(ObjectGroup(DEMO_BOTTLE, (1, 1)), ObjectGroup(DEMO_SHEET, (1, 1))),
                          min_objects=2, max_objects=2, sheet_at_edge=1.0, area_m=(0.35, 0.25))
@@ -135,10 +135,10 @@ def pour_part(bottle: dict, truth: dict, seed: int) -> dict:
 def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_mps: float = 0.002,
                         steady_s: float = 0.3, sample_hz: float = 100.0, seed: int = 0,
                         controller: str = DEMO_CONTROLLER) -> dict:
-    from grasping.adaptation import PRESETS, GraspAdaptation
-    from grasping.supported_weight import SteadySlip
-    from grasping.tactile_trial import record_trial
-    from sim.hands.impedance_grasp import build_grasp
+    from grasping.stability.adaptation import PRESETS, GraspAdaptation
+    from grasping.stability.supported_weight import SteadySlip
+    from grasping.stability.trial import record_trial
+    from sim.tasks.impedance_grasp import build_grasp
 
     with World(seed=seed) as world:
         grasp = build_grasp(world, setup)
@@ -157,8 +157,8 @@ def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_
 def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 0.2) -> dict:
     """The impedance hand holds the empty bottle at the planned stiffness while liquid is added,
     with and without the GMM's monitoring and adaptation."""
-    from grasping.impedance_plan import DEFAULT_MODEL, load_pipeline
-    from sim.hands.impedance_grasp import GraspSetup
+    from grasping.stability.impedance_plan import DEFAULT_MODEL, load_pipeline
+    from sim.tasks.impedance_grasp import GraspSetup
     from sim.objects import get
 
     block = bottle["impedance"]
@@ -178,8 +178,8 @@ def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 
 def sheet_part(seed: int) -> dict:
     """Learned initial grasp + stand-up of the demo sheet, then Safe-BO rotation if it stands."""
     from grasping.cli.sheet import rotation_json
-    from grasping.rotation import optimise_rotation
-    from grasping.sheet import SheetModels, episode, to_json
+    from grasping.sheet.rotation import optimise_rotation
+    from grasping.sheet.standup import SheetModels, episode, to_json
     from sim.objects import get
 
     models = SheetModels.load()

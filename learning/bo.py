@@ -30,7 +30,7 @@ from learning.domain import DiscreteDomain
 from learning.gp import GaussianProcess, as_matrix
 from learning.gridpost import DomainPosterior, prior_on_domain
 from learning.kernels import check_kernel
-from learning.parallel import resolve_jobs
+from learning.threads import resolve_jobs
 
 __all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "hey5_domain", "maximin_design", "HEY5_AXES",
            "HEY5_JOINT_LIMITS", "HEY5_RANGES", "HEY5_HEIGHT_OFFSETS", "HISTORY_FORMAT"]

@@ -33,7 +33,7 @@ from scipy.optimize import minimize
 
 from graspchain.errors import InputError
 from learning.kernels import check_kernel, correlation, correlation_grad, scaled_sqdist
-from learning.parallel import single_threaded_blas
+from learning.threads import single_threaded_blas
 
 LOG_2PI = float(np.log(2.0 * np.pi))
 JITTER = 1e-8

@@ -32,7 +32,7 @@ from graspchain.errors import InputError
 from learning.domain import DiscreteDomain
 from learning.gp import GaussianProcess
 from learning.kernels import correlation
-from learning.parallel import resolve_jobs, single_threaded_blas
+from learning.threads import resolve_jobs, single_threaded_blas
 
 TABLE_LIMIT = 1 << 23
 """Largest offset table (entries) before the direct path is used instead."""

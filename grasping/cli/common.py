@@ -23,7 +23,7 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 
 
 def add_backend_options(parser: argparse.ArgumentParser, tasks: str = "trials") -> None:
-    """``--workers``, ``--backend local|ray`` and ``--address`` (see :mod:`grasping.parallel`)."""
+    """``--workers``, ``--backend local|ray`` and ``--address`` (see :mod:`grasping.backends`)."""
     parser.add_argument("--workers", type=int, default=1, help=f"worker processes for the {tasks} (default 1)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
                         help=f"run the {tasks} on local processes (default) or on Ray")

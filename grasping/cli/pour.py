@@ -5,13 +5,14 @@ the global model defaults to ``trained/global-bo.npz``.
 """
 
 from __future__ import annotations
+from graspchain.paths import TRAINED_DIR
 
 import argparse
 from pathlib import Path
 
 from grasping.cli.common import add_backend_options
 
-DEFAULT_MODEL = str(Path(__file__).resolve().parents[2] / "trained" / "global-bo.npz")
+DEFAULT_MODEL = str(TRAINED_DIR / "global-bo.npz")
 RUNS = Path("runs/pour")
 
 
@@ -97,7 +98,7 @@ def _check_workers(args) -> None:
 
 
 def _train_bo(args) -> int:
-    from grasping.pour_jobs import train_bo
+    from grasping.pour.jobs import train_bo
 
     rep = train_bo(args.bottle, args.log or _bo_log(args.bottle, args.seed), seed=args.seed, resume=args.resume,
                    acquisition=args.acquisition, initial_design=args.initial_design)
@@ -108,7 +109,7 @@ def _train_bo(args) -> int:
 
 def _train_global(args) -> int:
     from graspchain.errors import InputError
-    from grasping.pour_jobs import train_global
+    from grasping.pour.jobs import train_global
 
     if (args.bottles is None) == (args.logs is None):
         raise InputError("train global: expected either --from BOTTLE ... or --logs LOG ...")
@@ -120,8 +121,8 @@ def _train_global(args) -> int:
 
 
 def _choices(model: str) -> dict:
-    from grasping.global_choices import build
-    from grasping.pour import RADIUS_QUANTUM_M, ROBUST_KAPPA
+    from grasping.pour.choices import build
+    from grasping.pour.episodes import RADIUS_QUANTUM_M, ROBUST_KAPPA
 
     return build(model, ROBUST_KAPPA, RADIUS_QUANTUM_M)
 
@@ -137,7 +138,7 @@ def _train_choices(args) -> int:
 
 def _finetune(args) -> int:
     from graspchain.errors import InputError
-    from grasping.pour_jobs import finetune
+    from grasping.pour.jobs import finetune
 
     if args.trials < 1:
         raise InputError(f"--trials: expected a positive integer, got {args.trials}")
@@ -149,7 +150,7 @@ def _finetune(args) -> int:
 
 def _eval_bottle(args) -> int:
     from graspchain.errors import InputError
-    from grasping.pour_jobs import evaluate, resolve_policy
+    from grasping.pour.jobs import evaluate, resolve_policy
 
     _check_workers(args)
     if args.repetitions < 1:
@@ -163,7 +164,7 @@ def _eval_bottle(args) -> int:
 
 
 def _eval_grid(args) -> int:
-    from grasping.pour_jobs import grid_search
+    from grasping.pour.jobs import grid_search
 
     _check_workers(args)
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")

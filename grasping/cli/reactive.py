@@ -1,5 +1,5 @@
 """``graspchain train controller`` and ``graspchain eval controller``: the reactive grasping
-controller of seed 000 (see :mod:`grasping.reactive_tuning`)."""
+controller of seed 000 (see :mod:`grasping.reactive.tuning`)."""
 
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ def _train(args: argparse.Namespace) -> int:
     import numpy as np
 
     from graspchain.errors import InputError
-    from grasping.reactive_tuning import read_training, save_gains, train, trained_path
+    from grasping.reactive.tuning import read_training, save_gains, train, trained_path
 
     if args.iterations < 1:
         raise InputError(f"--iterations: expected a positive number, got {args.iterations}")
@@ -88,7 +88,7 @@ def _eval(args: argparse.Namespace) -> int:
     import numpy as np
 
     from graspchain.errors import InputError
-    from grasping.reactive_tuning import evaluate, load_gains, search_space, trained_path
+    from grasping.reactive.tuning import evaluate, load_gains, search_space, trained_path
 
     if args.trials < 1:
         raise InputError(f"--trials: expected a positive number, got {args.trials}")

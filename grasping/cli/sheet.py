@@ -18,8 +18,8 @@ SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degre
 
 
 def safe_bo_settings(no_set_down: bool, **kw):
-    """:class:`grasping.rotation.SafeBOSettings` from the ``--no-set-down`` flag (and other fields)."""
-    from grasping.rotation import SafeBOSettings
+    """:class:`grasping.sheet.rotation.SafeBOSettings` from the ``--no-set-down`` flag (and other fields)."""
+    from grasping.sheet.rotation import SafeBOSettings
 
     return SafeBOSettings(**kw, **({"set_down_window_deg": None} if no_set_down else {}))
 
@@ -77,7 +77,7 @@ def _train(args: argparse.Namespace) -> int:
     if not any(data.glob("*/demo.npz")) and not any(data.glob("train/*/demo.npz")):
         raise InputError("holds no sheet demonstrations (expected ITEM/demo.npz from 'graspchain dataset generate "
                          "datasets/sheet-demos.toml')", source=str(data))
-    from grasping.sheet import TrainSettings, train
+    from grasping.sheet.standup import TrainSettings, train
 
     models = train(args.data, TrainSettings(ae_epochs=args.ae_epochs, ae_max_images=args.ae_max_images, seed=args.seed),
                    progress=lambda msg: print(f"train keystate: {msg}", file=sys.stderr))
@@ -115,8 +115,8 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
         raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
-    from grasping.rotation import optimise_rotation
-    from grasping.sheet import SheetModels, episode, summary, to_json
+    from grasping.sheet.rotation import optimise_rotation
+    from grasping.sheet.standup import SheetModels, episode, summary, to_json
     settings = safe_bo_settings(args.no_set_down)
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
@@ -164,7 +164,7 @@ def _eval_rotation(args: argparse.Namespace) -> int:
         if not 0 <= args.pocket <= 6:
             raise InputError(f"--pocket: expected a pocket number 0-6, got {args.pocket}")
         spec = spec.replace(pocket=args.pocket)
-    from grasping.rotation import optimise_rotation
+    from grasping.sheet.rotation import optimise_rotation
 
     settings = safe_bo_settings(args.no_set_down, max_trials=args.max_trials)
     runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings) for k in range(args.runs)]

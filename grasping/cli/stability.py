@@ -71,7 +71,7 @@ def register(top, groups) -> None:
 def _train(args: argparse.Namespace) -> int:
     from graspchain.config import from_mapping
     from grasping.cli.common import emit_json
-    from grasping.stability_model import StabilityTrainConfig, train_stability
+    from grasping.stability.model import StabilityTrainConfig, train_stability
 
     config = from_mapping(StabilityTrainConfig, {"split_seed": args.split_seed, "stride": args.stride,
                                                  "max_components": args.max_components,
@@ -105,7 +105,7 @@ def _load(model: str):
 def _eval(args: argparse.Namespace) -> int:
     from graspchain.modelfile import load_arrays
     from grasping.cli.common import emit_json
-    from grasping.stability_model import evaluate_stability, strip_curves
+    from grasping.stability.model import evaluate_stability, strip_curves
     from learning.stability_pipeline import KIND, FORMAT_VERSION
 
     pipe = _load(args.model)
@@ -115,7 +115,7 @@ def _eval(args: argparse.Namespace) -> int:
         split_seed = int(side.get("meta", {}).get("split_seed", 0))
     figures = evaluate_stability(pipe, args.data, split_seed, svm=args.svm)
     if args.plots:
-        from grasping.stability_plots import plot_density, plot_roc
+        from grasping.stability.plots import plot_density, plot_roc
 
         figures["plots"] = [str(plot_roc(figures, args.plots)), str(plot_density(pipe, args.data, args.plots,
                                                                                  split_seed))]
@@ -137,8 +137,8 @@ def _adaptation(args: argparse.Namespace) -> int:
 
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
-    from grasping.adaptation import PRESETS
-    from grasping.supported_weight import WeightTestConfig, paired_runs
+    from grasping.stability.adaptation import PRESETS
+    from grasping.stability.supported_weight import WeightTestConfig, paired_runs
     from sim.objects import get
 
     if args.runs < 1:

@@ -34,7 +34,7 @@ from graspchain.io import TMP_PREFIX, atomic_write_json, dumps_json, ensure_writ
 from graspchain.modelfile import sha256_bytes
 
 from grasping.dataset.spec import KINDS
-from grasping.parallel import check_backend, imap_unordered
+from grasping.backends import check_backend, imap_unordered
 
 FORMAT = "graspchain-dataset"
 FORMAT_VERSION = 1

@@ -1,5 +1,5 @@
 """The ``sheet-demos`` job: demonstrations of the initial grasp and the stand-up by the scripted
-expert (:mod:`grasping.sheet_expert`, privileged simulator state) on randomised sheets.
+expert (:mod:`grasping.sheet.expert`, privileged simulator state) on randomised sheets.
 
 Item ``i`` of a job with seed ``s``: object ``objects[i % len(objects)]``, episode (overhang,
 lateral offset, yaw, friction and, with ``size_scale`` and ``thickness_scale``, size factors) drawn from
@@ -29,10 +29,10 @@ import numpy as np
 
 from graspchain.config import require
 from graspchain.io import dumps_json
-from grasping.sheet_expert import LIFT_UNTIL_DEG, run_expert
+from grasping.sheet.expert import LIFT_UNTIL_DEG, run_expert
 from sim.objects import get as get_object
 from sim.objects.primitives import SheetSpec
-from sim.sheet_task import MOTIONS, Episode, SheetScene, SheetTaskConfig
+from sim.tasks.sheet import MOTIONS, Episode, SheetScene, SheetTaskConfig
 from sim.world import World, WorldConfig
 
 TRAIN_OBJECTS = ("ptp-sheet", "painted-sheet-1", "painted-sheet-2", "painted-sheet-3", "painted-sheet-4",

@@ -5,7 +5,7 @@ Table I), and per weight ``trials_per_weight`` positive trials then ``negatives_
 negative ones. Item ``i`` draws everything from ``numpy.random.default_rng([seed, i])`` in a
 world reset with seed ``i``, so its bytes depend only on the spec and ``i``.
 
-A trial (see :mod:`grasping.tactile_trial`):
+A trial (see :mod:`grasping.stability.trial`):
 
 1. the grasp configuration is varied: finger heights (± ``height_jitter_m``), the lateral
    spread of fingers 1 and 2 (``spread_m``) and the squeeze ``δ_i`` (``squeeze_m``) that sets
@@ -20,11 +20,11 @@ A trial (see :mod:`grasping.tactile_trial`):
    poured in, the stiffness held at its initial value) until they slip; all end when the grasp
    is lost.
 
-Files of an item: ``trial.npz`` (arrays of :data:`grasping.tactile_trial.SAMPLE_FIELDS`, one
+Files of an item: ``trial.npz`` (arrays of :data:`grasping.stability.trial.SAMPLE_FIELDS`, one
 row per sample, written byte-for-byte deterministically) and ``trial.json`` (the trial's
 parameters and outcome, and under ``sensor`` the tactile model's constants,
 :class:`sim.tactile.BioTacConfig`, so that readings of another sensor model are recognised).
-Labels are physical (:func:`grasping.tactile_trial.physical_labels`): 1 stable, 0 unstable
+Labels are physical (:func:`grasping.stability.trial.physical_labels`): 1 stable, 0 unstable
 (lost within 0.5 s, or slipping with more than 3 mm of slip), 2 transient (a brief slip that
 stops within 3 mm).
 """
@@ -39,9 +39,9 @@ import numpy as np
 
 from graspchain.config import require
 from graspchain.io import dumps_json
-from grasping.tactile_trial import StiffnessSchedule, minimal_stable_stiffness, record_trial
+from grasping.stability.trial import StiffnessSchedule, minimal_stable_stiffness, record_trial
 from sim.hands.impedance import Preshape
-from sim.hands.impedance_grasp import GraspSetup, build_grasp
+from sim.tasks.impedance_grasp import GraspSetup, build_grasp
 from sim.objects import get
 from sim.tactile import BioTacConfig
 from sim.world import World, WorldConfig

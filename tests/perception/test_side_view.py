@@ -7,7 +7,7 @@ import pytest
 
 from perception.side_view import AngleTracker, carried_point, measure
 from sim.objects import get
-from sim.sheet_task import side_camera
+from sim.tasks.sheet import side_camera
 
 
 @pytest.mark.parametrize("name", ["ptp-sheet", "pocket-box"])

@@ -37,7 +37,7 @@ def test_rejects_bad_size_scale_and_slip_share():
 
 def test_thickness_scale_reaches_the_task_and_scales_the_sheet():
     from sim.objects import get
-    from sim.sheet_task import Episode
+    from sim.tasks.sheet import Episode
 
     task = from_mapping(SheetDemosJob, {**TINY, "thickness_scale": [0.1, 3.0]}).task
     assert task.thickness_scale == (0.1, 3.0)

@@ -1,0 +1,253 @@
+"""Pour episodes: render the table, perceive the bottle, run the pour trial with theta.
+
+One episode (the seed's Fig. 1 from step (i)): a squeezable bottle stands on the table at a
+nominal position (plus a seeded jitter of ``position_jitter_m`` and a random yaw, as when a
+person puts the bottle back); the robot's head camera (``camera_preset``, the seed's Orbbec
+Astra, seen from the robot side with seeded jitter) takes one RGBD image with the sensor's
+depth noise; :mod:`perception` turns it into the bottle's base position, grasp height and grasp
+radius, the only information the controller gets (:class:`~sim.tasks.pour.GraspTarget`); then
+:func:`sim.tasks.pour.run_trial` executes the grasp and returns the stage reached and penalty.
+
+``theta`` is either given, or chosen from the perceived radius by a policy (the global model's
+:meth:`~learning.global_model.GlobalModel.best_for`). Every random choice derives from the
+episode seed, so an episode is a pure function of ``(bottle, position, seed, theta/policy)``:
+evaluation trials can run in worker processes (:func:`run_episodes`).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from graspchain.config import require
+from graspchain.errors import InputError, PerceptionError
+from graspchain.paths import TRAINED_DIR
+from perception.pipeline import analyse
+from sim.camera import Camera, Light, orbit_pose
+from sim.depth_sensor import camera_preset
+from sim.objects.squeezable import SqueezableBottle, squeezable
+from sim.tasks.pour import GraspParams, GraspTarget, PourConfig, run_trial
+from sim.world import World
+
+# the seed's validation: centre and +-10 cm along the two table directions
+VALIDATION_OFFSETS_M = ((0.0, 0.0), (0.10, 0.0), (-0.10, 0.0), (0.0, 0.10), (0.0, -0.10))
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """Scene and camera of an episode (m, deg) and the task configuration."""
+
+    camera_preset: str = "orbbec-astra"
+    camera_distance_m: float = 0.85
+    camera_elevation_deg: float = 50.0
+    camera_jitter_deg: float = 2.0
+    position_jitter_m: float = 0.01
+    settle_s: float = 0.2
+    task: PourConfig = PourConfig()
+
+    def __post_init__(self) -> None:
+        camera_preset(self.camera_preset)
+        require(0.3 <= self.camera_distance_m <= 3.0, "camera_distance_m", "a distance in [0.3, 3] m",
+                self.camera_distance_m)
+        require(10 <= self.camera_elevation_deg <= 85, "camera_elevation_deg", "an angle in [10, 85] deg",
+                self.camera_elevation_deg)
+        require(self.camera_jitter_deg >= 0 and self.position_jitter_m >= 0, "camera_jitter_deg/position_jitter_m",
+                "non-negative jitters", (self.camera_jitter_deg, self.position_jitter_m))
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where an episode's bottle really stands: base centre ``xy`` (world, m) and ``yaw`` (rad)."""
+
+    xy: tuple[float, float]
+    yaw: float
+
+
+def placement(position_xy, seed: int, config: EpisodeConfig = EpisodeConfig()) -> Placement:
+    """The seeded true placement around the nominal ``position_xy`` (m)."""
+    rng = np.random.default_rng([int(seed), 11])
+    jitter = rng.uniform(-1, 1, 2) * config.position_jitter_m
+    return Placement((float(position_xy[0] + jitter[0]), float(position_xy[1] + jitter[1])),
+                     float(rng.uniform(0, 2 * np.pi)))
+
+
+def _bottle_detection(objects: list[dict], near_xy) -> dict:
+    bottles = [o for o in objects if o.get("class") == "bottle"]
+    if not bottles:
+        raise PerceptionError(f"no bottle found in the image (found classes {[o.get('class') for o in objects]})")
+    return min(bottles, key=lambda o: float(np.hypot(o["position_m"][0] - near_xy[0], o["position_m"][1] - near_xy[1])))
+
+
+def observe(bottle: SqueezableBottle, place: Placement, seed: int,
+            config: EpisodeConfig = EpisodeConfig(), aim_xy=None) -> tuple[GraspTarget, dict]:
+    """Build the scene, render one RGBD image and perceive the bottle.
+
+    The camera looks at ``aim_xy`` (default: the nominal table point the bottle was put at, not
+    its true position); returns the grasp target and perception's JSON entry for the bottle.
+    """
+    rng = np.random.default_rng([int(seed), 13])
+    preset = camera_preset(config.camera_preset)
+    aim = place.xy if aim_xy is None else aim_xy
+    with World(config.task.world, seed=seed) as world:
+        body = bottle.build(world.bullet, [place.xy[0], place.xy[1], 0.0005], place.yaw)
+        world.add_step_hook(body.update)
+        world.run(config.settle_s)
+        jit = np.radians(config.camera_jitter_deg)
+        R, t = orbit_pose([aim[0], aim[1], 0.08], config.camera_distance_m,
+                          np.radians(config.camera_elevation_deg) + rng.uniform(-jit, jit), rng.uniform(-jit, jit))
+        frame = Camera(preset.intrinsics, R, t).render(world.bullet, Light())
+    depth = preset.noise.apply(frame.depth, rng)
+    objects = analyse(frame.rgb, depth, preset.intrinsics.K, R, t, seed=int(seed)).to_json()["objects"]
+    det = _bottle_detection(objects, aim)
+    target = GraspTarget(tuple(float(v) for v in det["position_m"]), float(det["grasp_height_m"]),
+                         float(det["grasp_radius_m"]))
+    return target, det
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One episode to run: bottle preset, nominal position (m), seed and either ``theta`` (4
+    values) or ``model`` (path of a global model whose ``best_for`` chooses theta)."""
+
+    bottle: str
+    position_xy: tuple[float, float] = (0.0, 0.0)
+    seed: int = 0
+    theta: tuple[float, ...] | None = None
+    model: str | None = None
+    tags: dict = field(default_factory=dict)
+
+
+DEFAULT_MODEL = TRAINED_DIR / "global-bo.npz"
+ROBUST_KAPPA = 1.0
+"""The global model's theta for a radius minimises ``mean + ROBUST_KAPPA * std`` among its 4,096
+lowest-mean grid points (:meth:`~learning.global_model.GlobalModel.best_for`): a pessimistic
+choice that prefers a well-sampled good region to an isolated low mean."""
+
+RADIUS_QUANTUM_M = 0.0005
+"""The policy reads the perceived grasp radius to 0.5 mm (perception's radius error is about
+1 mm), so repeated trials of one bottle reuse the choice (cached per model and radius)."""
+
+_MODELS: dict[str, object] = {}
+_CHOICES: dict[tuple[str, float], tuple] = {}
+_TABLES: dict[str, dict | None] = {}
+
+
+def load_global_model(model_path: str):
+    """The global model at ``model_path``, loaded (and checked) once per process."""
+    if model_path not in _MODELS:
+        from learning.global_model import GlobalModel
+
+        _MODELS[model_path] = GlobalModel.load(model_path)  # threads over the grid chunks
+    return _MODELS[model_path]
+
+
+def _choice_table(model_path: str) -> dict | None:
+    """The model's precomputed choices (:mod:`grasping.pour.choices`), loaded once."""
+    if model_path not in _TABLES:
+        from grasping.pour.choices import load
+
+        _TABLES[model_path] = load(model_path, ROBUST_KAPPA, RADIUS_QUANTUM_M)
+    return _TABLES[model_path]
+
+
+def grasp_block(perceived_bottle: dict, model=None) -> dict:
+    """The grasp the global model proposes for a perceived bottle (perception's JSON entry:
+    ``grasp_radius_m`` and ``grasp_height_m``, m above the bottle's base).
+
+    ``model``: a global-model path (``.npz``; default ``trained/global-bo.npz``). Returns
+    ``{"model", "thumb_rad", "index_rad", "mrl_rad", "height_offset_m", "grasp_height_m",
+    "predicted_penalty", "penalty_std"}``: the actuator targets (rad, Table 1 ranges), the
+    height offset (m) and the commanded grasp height (perceived grasp height + offset, m above
+    the base), with the model's predicted penalty and its standard deviation there. The radius
+    is read to :data:`RADIUS_QUANTUM_M`.
+    """
+    if not isinstance(perceived_bottle, dict):
+        raise InputError(f"grasp_block: expected a perceived bottle object, got {type(perceived_bottle).__name__}")
+    values = {}
+    for key in ("grasp_radius_m", "grasp_height_m"):
+        v = perceived_bottle.get(key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+            raise InputError(f"grasp_block: field {key!r}: expected a positive number of metres, got {v!r}")
+        values[key] = float(v)
+    path = str(DEFAULT_MODEL if model is None else model)
+    radius = round(round(values["grasp_radius_m"] / RADIUS_QUANTUM_M) * RADIUS_QUANTUM_M, 6)
+    if (path, radius) not in _CHOICES:
+        table = _choice_table(path)
+        _CHOICES[(path, radius)] = (table[radius] if table and radius in table
+                                    else load_global_model(path).best_for(radius, kappa=ROBUST_KAPPA))
+    theta, pred, std = _CHOICES[(path, radius)]
+    name = "global-bo" if model is None else Path(path).stem
+    return {"model": name, "thumb_rad": float(theta[0]), "index_rad": float(theta[1]), "mrl_rad": float(theta[2]),
+            "height_offset_m": float(theta[3]), "grasp_height_m": values["grasp_height_m"] + float(theta[3]),
+            "predicted_penalty": float(pred), "penalty_std": float(std)}
+
+
+def run_episode(ep: Episode, config: EpisodeConfig = EpisodeConfig()) -> dict:
+    """Run ``ep``; returns the trial's JSON-ready record (penalty, stage, failure, perception,
+    theta, timings). A perception failure is a failed trial (stage ``none``, +100)."""
+    bottle = squeezable(ep.bottle)
+    place = placement(ep.position_xy, ep.seed, config)
+    rec: dict = {"bottle": ep.bottle, "seed": ep.seed, "position_xy": list(ep.position_xy),
+                 "true_xy": [round(v, 6) for v in place.xy], **ep.tags}
+    try:
+        target, det = observe(bottle, place, ep.seed, config, aim_xy=ep.position_xy)
+    except PerceptionError as exc:
+        rec.update(penalty=100.0, stage="none", failure="perception", success=False, error=str(exc))
+        return rec
+    rec["perceived"] = {"position_m": list(target.base_position_m), "grasp_height_m": target.grasp_height_m,
+                        "grasp_radius_m": target.radius_m}
+    if ep.theta is not None:
+        theta = np.asarray(ep.theta, dtype=float)
+    else:
+        require(ep.model is not None, "model", "a theta or a model path", None)
+        block = grasp_block({"grasp_radius_m": target.radius_m, "grasp_height_m": target.grasp_height_m}, ep.model)
+        theta = np.array([block["thumb_rad"], block["index_rad"], block["mrl_rad"], block["height_offset_m"]])
+        rec["predicted_penalty"], rec["penalty_std"] = block["predicted_penalty"], block["penalty_std"]
+    rec["theta"] = [float(v) for v in theta]
+    result = run_trial(bottle, (*place.xy, 0.0), target, GraspParams.from_array(theta), config.task,
+                       yaw=place.yaw, seed=ep.seed)
+    rec.update(result.to_dict())
+    return rec
+
+
+def _episode_task(config: EpisodeConfig, ep: Episode) -> dict:
+    return run_episode(ep, config)
+
+
+def run_episodes(episodes: Sequence[Episode], workers: int = 1, config: EpisodeConfig = EpisodeConfig(),
+                 progress: Callable[[dict], None] | None = None, backend: str = "local",
+                 address: str | None = None) -> list[dict]:
+    """Run ``episodes`` on ``workers`` local processes or on Ray (``backend="ray"``, the cluster
+    at ``address`` or a local one; see :mod:`grasping.backends`). Each result is deterministic
+    for its episode and ``progress`` is called in episode order whatever the completion order,
+    so logs written from it are the same bytes for any backend and worker count."""
+    from grasping.backends import imap_ordered
+
+    require(workers >= 1, "workers", "a positive integer", workers)
+    out: list[dict] = []
+    for _, rec in imap_ordered(_episode_task, episodes, workers=workers, backend=backend, address=address,
+                               init=_config_context, init_args=(config,)):
+        out.append(rec)
+        if progress is not None:
+            progress(rec)
+    return out
+
+
+def _config_context(config: EpisodeConfig) -> EpisodeConfig:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    return config
+
+
+def validation_episodes(bottle: str, seed: int = 0, repetitions: int = 5, centre_xy=(0.0, 0.0),
+                        **kwargs) -> list[Episode]:
+    """The seed's validation: 5 positions (centre, +-10 cm along x and y) x ``repetitions``."""
+    eps = []
+    for k, (dx, dy) in enumerate(VALIDATION_OFFSETS_M):
+        for r in range(repetitions):
+            eps.append(Episode(bottle, (centre_xy[0] + dx, centre_xy[1] + dy), seed=seed * 100000 + k * 100 + r,
+                               tags={"position": k, "repetition": r}, **kwargs))
+    return eps
