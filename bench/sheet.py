@@ -76,7 +76,7 @@ def stand_up_table(models, objects, trials: int, baseline: bool = False, seed: i
 
 
 def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
-    from grasping.cli.sheet import rotation_json, safe_bo_settings
+    from grasping.sheet.rotation import rotation_json, safe_bo_settings
     from grasping.sheet.rotation import optimise_rotation
     from sim.objects import get
 
@@ -93,7 +93,7 @@ def rotation_table(runs: int, seed: int = 0, settings=None) -> dict:
 
 
 def combined_table(models, objects, trials: int, seed: int = 0, settings=None) -> dict:
-    from grasping.cli.sheet import rotation_json, safe_bo_settings
+    from grasping.sheet.rotation import rotation_json, safe_bo_settings
     from grasping.sheet.rotation import optimise_rotation
     from grasping.sheet.standup import episode, to_json
     from sim.objects import get
@@ -164,7 +164,7 @@ def main(argv=None) -> int:
     out: dict = {"parts": parts}
     models = None
     if any(p in parts for p in ("table2", "baseline", "fixed", "table5")):
-        from grasping.sheet.standup import SheetModels
+        from grasping.sheet.models import SheetModels
 
         models = SheetModels.load(args.models)
         out["training"] = models.info
@@ -189,7 +189,7 @@ def main(argv=None) -> int:
         fx = stand_up_table(models, TEST_OBJECTS, args.trials, seed=args.seed, fixed_lift_m=lift)
         out["fixed_lift"] = {"objects": fx, "lift_m": round(lift, 5), "success": sum(v["successes"] for v in fx.values())
                              / (len(fx) * args.trials)}
-    from grasping.cli.sheet import safe_bo_settings
+    from grasping.sheet.rotation import safe_bo_settings
 
     settings = safe_bo_settings(args.no_set_down)
     out["set_down_window_deg"] = settings.set_down_window_deg

@@ -38,7 +38,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from grasping.cli.stability import summarise  # noqa: E402
+from grasping.stability.supported_weight import summarise  # noqa: E402
 from grasping.stability.model import StabilityTrainConfig, evaluate_stability, strip_curves, train_stability  # noqa
 from grasping.stability.data import load_trials  # noqa: E402
 from grasping.stability.adaptation import PRESETS  # noqa: E402

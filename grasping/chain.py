@@ -12,7 +12,7 @@ For every perceived bottle:
 For every perceived sheet, when the soft gripper's back IR image at the ratchet-lock depth is
 given (``--sheet-back-image``: the seed-003 initial grasp reads that camera, not the table
 view): ``"grasp": {"model": "ae-grnn", "close_distance_m", "features_dim", "epsilon",
-"model_dir"}`` (:func:`grasping.sheet.standup.grasp_block`). Without it sheets get no ``grasp`` block.
+"model_dir"}`` (:func:`grasping.sheet.models.grasp_block`). Without it sheets get no ``grasp`` block.
 
 Models load once per process from ``trained/`` (or the paths given); everything here reads only
 the perception result.
@@ -31,9 +31,9 @@ GLOBAL_BO = TRAINED_DIR / "global-bo.npz"
 
 def bottle_grasp(bottle: dict, model: str | Path = GLOBAL_BO) -> dict:
     """The ``"grasp"`` block for one perceived bottle (see the module docstring): the same
-    policy the seed-001 validation measures (:func:`grasping.pour.episodes.grasp_block`: the robust
+    policy the seed-001 validation measures (:func:`grasping.pour.policy.grasp_block`: the robust
     choice of the global model at the perceived radius, read to 0.5 mm)."""
-    from grasping.pour.episodes import grasp_block
+    from grasping.pour.policy import grasp_block
 
     radius, height = bottle.get("grasp_radius_m"), bottle.get("grasp_height_m")
     if not isinstance(radius, (int, float)) or not radius > 0 or not isinstance(height, (int, float)):
@@ -61,11 +61,11 @@ def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_m
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
     from grasping.stability.impedance_plan import DEFAULT_MODEL, load_pipeline
-    from grasping.pour.episodes import load_global_model
+    from grasping.pour.policy import load_global_model
 
     sheets = [o for o in result.get("objects", []) if o.get("class") == "sheet"]
     if sheets and sheet_back_image is not None:
-        from grasping.sheet.standup import DEFAULT_DIR, grasp_block
+        from grasping.sheet.models import DEFAULT_DIR, grasp_block
 
         block = grasp_block(sheet_back_image, folder=sheet_models or DEFAULT_DIR)
         for obj in sheets:

@@ -177,9 +177,10 @@ def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 
 
 def sheet_part(seed: int) -> dict:
     """Learned initial grasp + stand-up of the demo sheet, then Safe-BO rotation if it stands."""
-    from grasping.cli.sheet import rotation_json
+    from grasping.sheet.rotation import rotation_json
     from grasping.sheet.rotation import optimise_rotation
-    from grasping.sheet.standup import SheetModels, episode, to_json
+    from grasping.sheet.models import SheetModels
+    from grasping.sheet.standup import episode, to_json
     from sim.objects import get
 
     models = SheetModels.load()

@@ -122,7 +122,7 @@ def _train_global(args) -> int:
 
 def _choices(model: str) -> dict:
     from grasping.pour.choices import build
-    from grasping.pour.episodes import RADIUS_QUANTUM_M, ROBUST_KAPPA
+    from grasping.pour.policy import RADIUS_QUANTUM_M, ROBUST_KAPPA
 
     return build(model, ROBUST_KAPPA, RADIUS_QUANTUM_M)
 

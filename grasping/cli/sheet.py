@@ -17,13 +17,6 @@ SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degre
                  "the rotation alone must meet the stop rule")
 
 
-def safe_bo_settings(no_set_down: bool, **kw):
-    """:class:`grasping.sheet.rotation.SafeBOSettings` from the ``--no-set-down`` flag (and other fields)."""
-    from grasping.sheet.rotation import SafeBOSettings
-
-    return SafeBOSettings(**kw, **({"set_down_window_deg": None} if no_set_down else {}))
-
-
 def register(top, groups) -> None:
     from grasping.cli.common import add_json_flag
 
@@ -77,7 +70,7 @@ def _train(args: argparse.Namespace) -> int:
     if not any(data.glob("*/demo.npz")) and not any(data.glob("train/*/demo.npz")):
         raise InputError("holds no sheet demonstrations (expected ITEM/demo.npz from 'graspchain dataset generate "
                          "datasets/sheet-demos.toml')", source=str(data))
-    from grasping.sheet.standup import TrainSettings, train
+    from grasping.sheet.models import TrainSettings, train
 
     models = train(args.data, TrainSettings(ae_epochs=args.ae_epochs, ae_max_images=args.ae_max_images, seed=args.seed),
                    progress=lambda msg: print(f"train keystate: {msg}", file=sys.stderr))
@@ -91,20 +84,6 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def rotation_json(run) -> dict:
-    return {"success": run.success, "trials": len(run.trials), "falls": run.falls, "a1_mm": [round(1e3 * v, 1) for v in run.a1],
-            "best_a_mm": [round(1e3 * v, 1) for v in run.best.a], "best_J": round(run.best.J, 2),
-            "explored": [{"a_mm": [round(1e3 * v, 1) for v in t.a], "J": round(t.J, 2),
-                          "theta_deg": round(t.theta_deg, 2), "true_theta_deg": round(t.true_theta_deg, 2),
-                          "fallen": t.fallen, "caught": t.caught, "set_down": t.set_down,
-                          "set_down_theta_deg": round(t.set_down_theta_deg, 2),
-                          "true_set_down_theta_deg": round(t.true_set_down_theta_deg, 2),
-                          "completed": t.completed} for t in run.trials],
-            "caught": int(sum(t.caught for t in run.trials)),
-            "finished_by_set_down": run.finished_by_set_down,
-            "completed_a_mm": [round(1e3 * v, 1) for v in run.trials[-1].a] if run.success else None}
-
-
 def _eval_sheet(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
@@ -115,8 +94,9 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
         raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
-    from grasping.sheet.rotation import optimise_rotation
-    from grasping.sheet.standup import SheetModels, episode, summary, to_json
+    from grasping.sheet.rotation import optimise_rotation, rotation_json, safe_bo_settings
+    from grasping.sheet.models import SheetModels
+    from grasping.sheet.standup import episode, summary, to_json
     settings = safe_bo_settings(args.no_set_down)
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
@@ -164,7 +144,7 @@ def _eval_rotation(args: argparse.Namespace) -> int:
         if not 0 <= args.pocket <= 6:
             raise InputError(f"--pocket: expected a pocket number 0-6, got {args.pocket}")
         spec = spec.replace(pocket=args.pocket)
-    from grasping.sheet.rotation import optimise_rotation
+    from grasping.sheet.rotation import optimise_rotation, rotation_json, safe_bo_settings
 
     settings = safe_bo_settings(args.no_set_down, max_trials=args.max_trials)
     runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings) for k in range(args.runs)]

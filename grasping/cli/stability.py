@@ -138,7 +138,7 @@ def _adaptation(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
     from grasping.stability.adaptation import PRESETS
-    from grasping.stability.supported_weight import WeightTestConfig, paired_runs
+    from grasping.stability.supported_weight import WeightTestConfig, paired_runs, summarise
     from sim.objects import get
 
     if args.runs < 1:
@@ -166,27 +166,3 @@ def _adaptation(args: argparse.Namespace) -> int:
         print(f"{args.object}: supported {w['mean_g']:.1f} ± {w['std_g']:.1f} g without adaptation, "
               f"{a['mean_g']:.1f} ± {a['std_g']:.1f} g with (x{figures['ratio']:.2f}), {args.runs} runs")
     return 0
-
-
-def summarise(name: str, runs: dict) -> dict:
-    """Mean ± std (g) per condition, per-run values, adaptation mode counts, and the ratio to
-    ``"without"``: ``ratio`` when the one other condition is ``"with"``, else ``ratios`` per condition."""
-    import numpy as np
-
-    out = {"object": name, "runs": len(runs["without"])}
-    for cond, results in runs.items():
-        grams = np.array([r["supported_kg"] * 1000.0 for r in results])
-        counts = {}
-        for r in results:
-            for k, v in (r["counts"] or {}).items():
-                counts[k] = counts.get(k, 0) + v
-        out[cond] = {"mean_g": float(grams.mean()), "std_g": float(grams.std(ddof=1)) if grams.size > 1 else 0.0,
-                     "per_run_g": [round(float(g), 2) for g in grams], "ended": [r["ended"] for r in results],
-                     "mode_counts": counts or None, "wall_s": round(sum(r["wall_s"] for r in results), 2)}
-    base = out["without"]["mean_g"]
-    ratios = {c: (out[c]["mean_g"] / base if base > 0 else None) for c in runs if c != "without"}
-    if "with" in ratios:
-        out["ratio"] = ratios["with"]
-    else:
-        out["ratios"] = ratios
-    return out

@@ -1,6 +1,6 @@
 """The global BO model's choices, computed once per perceived-radius step.
 
-:func:`grasping.pour.episodes.grasp_block` reads the perceived grasp radius to ``RADIUS_QUANTUM_M`` and
+:func:`grasping.pour.policy.grasp_block` reads the perceived grasp radius to ``RADIUS_QUANTUM_M`` and
 asks the global model for its robust choice (``best_for`` with ``ROBUST_KAPPA``): an exact pass
 of the GP posterior over the 1,272,544-point Table 1 grid, about 6 s of CPU per radius. The
 choice depends only on the model file and the quantised radius, so :func:`build` computes it for

@@ -29,8 +29,9 @@ import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_text
-from grasping.pour.episodes import (ROBUST_KAPPA, Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
-                           validation_episodes)
+from grasping.pour.episodes import (Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
+                                    validation_episodes)
+from grasping.pour.policy import ROBUST_KAPPA
 from learning.bo import BayesianOptimizer, hey5_domain, run_two_stage
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel

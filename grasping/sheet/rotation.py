@@ -337,3 +337,23 @@ def optimise_rotation(spec: SheetSpec, seed: int = 0, settings: SafeBOSettings =
     except NoSafePointError:  # a_1 itself came back unsafe: nothing is known to be safe
         stopped = False
     return RotationRun(trials=trials, success=stopped, a1=(float(a1[0]), float(a1[1])))
+
+
+def safe_bo_settings(no_set_down: bool, **kw):
+    """:class:`SafeBOSettings` from the ``--no-set-down`` flag (and other fields)."""
+    return SafeBOSettings(**kw, **({"set_down_window_deg": None} if no_set_down else {}))
+
+
+def rotation_json(run: "RotationRun") -> dict:
+    """The JSON record of one rotation run (lengths in mm, angles in degrees), as the CLI and benchmarks print it."""
+    return {"success": run.success, "trials": len(run.trials), "falls": run.falls, "a1_mm": [round(1e3 * v, 1) for v in run.a1],
+            "best_a_mm": [round(1e3 * v, 1) for v in run.best.a], "best_J": round(run.best.J, 2),
+            "explored": [{"a_mm": [round(1e3 * v, 1) for v in t.a], "J": round(t.J, 2),
+                          "theta_deg": round(t.theta_deg, 2), "true_theta_deg": round(t.true_theta_deg, 2),
+                          "fallen": t.fallen, "caught": t.caught, "set_down": t.set_down,
+                          "set_down_theta_deg": round(t.set_down_theta_deg, 2),
+                          "true_set_down_theta_deg": round(t.true_set_down_theta_deg, 2),
+                          "completed": t.completed} for t in run.trials],
+            "caught": int(sum(t.caught for t in run.trials)),
+            "finished_by_set_down": run.finished_by_set_down,
+            "completed_a_mm": [round(1e3 * v, 1) for v in run.trials[-1].a] if run.success else None}

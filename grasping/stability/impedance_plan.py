@@ -27,13 +27,13 @@ import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.paths import TRAINED_DIR
+from graspchain.tripod import FINGERTIP_RADIUS_M, Preshape, preshape_fingertips, rest_lengths_of
 from learning.stability_pipeline import StabilityPipeline
-from sim.hands.impedance import ImpedanceHandConfig, Preshape, preshape_fingertips, rest_lengths_of
 
 DEFAULT_MODEL = TRAINED_DIR / "stability-gmm.npz"
 MODEL_NAME = "gmm-stability"
 DEFAULT_SQUEEZE_M = 0.008
-MIN_HEIGHT_M = 2 * ImpedanceHandConfig().fingertip_radius_m
+MIN_HEIGHT_M = 2 * FINGERTIP_RADIUS_M
 
 
 @lru_cache(maxsize=4)
@@ -47,7 +47,7 @@ def planned_rest_lengths(radius_m: float, preshape: Preshape = Preshape(),
     """Rest lengths ``L_i = d_i − δ`` (3,) m of the tripod around a round section of ``radius_m``."""
     spread = min(preshape.spread_m, 0.7 * radius_m)
     flat = dataclasses.replace(preshape, spread_m=spread, heights_m=(0.0, 0.0, 0.0), gap_m=0.0)
-    touching = preshape_fingertips(radius_m, flat, "round", ImpedanceHandConfig().fingertip_radius_m)
+    touching = preshape_fingertips(radius_m, flat, "round", FINGERTIP_RADIUS_M)
     return rest_lengths_of(touching) - squeeze_m
 
 

@@ -170,3 +170,25 @@ def paired_runs(object_name: str, runs: int, model_path: str, config: WeightTest
         if on_run is not None:
             on_run(run)
     return runs_out
+
+
+def summarise(name: str, runs: dict) -> dict:
+    """Mean ± std (g) per condition, per-run values, adaptation mode counts, and the ratio to
+    ``"without"``: ``ratio`` when the one other condition is ``"with"``, else ``ratios`` per condition."""
+    out = {"object": name, "runs": len(runs["without"])}
+    for cond, results in runs.items():
+        grams = np.array([r["supported_kg"] * 1000.0 for r in results])
+        counts = {}
+        for r in results:
+            for k, v in (r["counts"] or {}).items():
+                counts[k] = counts.get(k, 0) + v
+        out[cond] = {"mean_g": float(grams.mean()), "std_g": float(grams.std(ddof=1)) if grams.size > 1 else 0.0,
+                     "per_run_g": [round(float(g), 2) for g in grams], "ended": [r["ended"] for r in results],
+                     "mode_counts": counts or None, "wall_s": round(sum(r["wall_s"] for r in results), 2)}
+    base = out["without"]["mean_g"]
+    ratios = {c: (out[c]["mean_g"] / base if base > 0 else None) for c in runs if c != "without"}
+    if "with" in ratios:
+        out["ratio"] = ratios["with"]
+    else:
+        out["ratios"] = ratios
+    return out

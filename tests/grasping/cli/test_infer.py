@@ -187,7 +187,7 @@ def test_usage_errors(capsys, files, tmp_path):
 def test_sheet_grasp_block_from_the_back_image(files, tmp_path, capsys):
     """With the soft gripper's back IR image at the lock depth, sheets get the AE+GRNN block
     (the same close distance the learned initial grasp uses); a wrong image is one line, exit 2."""
-    from grasping.sheet.standup import SheetModels
+    from grasping.sheet.models import SheetModels
     from sim.objects import get
     from sim.tasks.sheet import Episode, SheetScene, SheetTaskConfig
 

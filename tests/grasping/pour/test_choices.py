@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import grasping.pour.episodes as pour
+import grasping.pour.policy as pour
 from grasping.pour.choices import build, load, table_path
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel

@@ -53,7 +53,7 @@ def _check_block(block, grasp_height_m):
 
 def test_grasp_block_inside_table1(tmp_path):
     from graspchain.errors import InputError
-    from grasping.pour.episodes import grasp_block
+    from grasping.pour.policy import grasp_block
     from learning.bo import hey5_domain
     from learning.global_model import GlobalModel
 
@@ -74,7 +74,7 @@ def test_grasp_block_inside_table1(tmp_path):
 
 @pytest.mark.slow
 def test_grasp_block_from_the_committed_global_model():
-    from grasping.pour.episodes import grasp_block
+    from grasping.pour.policy import grasp_block
 
     block = grasp_block({"grasp_radius_m": 0.031, "grasp_height_m": 0.082})
     _check_block(block, 0.082)
