@@ -44,6 +44,23 @@ TITLES = {
     "scale": "Scale (issue 8): backends, demo, projections",
 }
 
+PACKAGES = ("graspchain", "numpy", "scipy", "pybullet", "opencv-python-headless", "trimesh", "open3d-cpu", "open3d",
+            "scikit-learn", "torch", "tqdm", "matplotlib", "ray", "botorch", "scikit-optimize")
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of graspchain's dependencies and optional extras (metadata only)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            continue
+    return out
+
+
 def _table41() -> list[Row]:
     """Seed 000, Table 4.1: success of G_init and G_opt per object in both tests."""
     seed = {"paper-cup": (40, 90, 60, 80), "water-bottle": (0, 100, 40, 100),

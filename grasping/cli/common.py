@@ -18,8 +18,9 @@ def emit_json(obj: Any) -> None:
     sys.stdout.flush()
 
 
-def add_json_flag(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true", help="print one JSON object with the figures on stdout")
+def add_json_flag(parser: argparse.ArgumentParser, help: str = "print one JSON object with the figures on stdout") -> None:
+    """``--json``: the command prints exactly one JSON object on stdout (:func:`emit_json`)."""
+    parser.add_argument("--json", action="store_true", help=help)
 
 
 def add_backend_options(parser: argparse.ArgumentParser, tasks: str = "trials") -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from grasping.cli.common import add_backend_options
+from grasping.cli.common import add_backend_options, add_json_flag
 
 
 def register(top, groups) -> None:
@@ -17,7 +17,7 @@ def register(top, groups) -> None:
     add_backend_options(gen, "items")
     gen.add_argument("--resume", action="store_true", help="continue an interrupted job in --out")
     gen.add_argument("--no-progress", action="store_true", help="no progress bar")
-    gen.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    add_json_flag(gen)
     gen.set_defaults(func=_generate)
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from grasping.cli.common import add_json_flag
+
 
 def register(top, groups) -> None:
     parser = top.add_parser("demo", help="the whole chain on the shipped models: render, perceive, plan, act")
@@ -15,7 +17,7 @@ def register(top, groups) -> None:
                         help="comma-separated parts to execute (default pour,impedance,sheet)")
     parser.add_argument("--liquid-rate", type=float, default=0.02,
                         help="liquid poured into the impedance-held bottle, kg/s (default 0.02, up to 0.2 kg)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    add_json_flag(parser, help="print one JSON object instead of the table")
     parser.set_defaults(func=_demo)
 
 

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 
+from grasping.cli.common import add_json_flag
+
 
 def register(top, groups) -> None:
     parser = top.add_parser("objects", help="list object presets and families")
     sub = parser.add_subparsers(dest="action", metavar="ACTION")
     sub.required = True
     lst = sub.add_parser("list", help="name, family, dimensions and mass of every preset")
-    lst.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_flag(lst, help="print one JSON object")
     lst.set_defaults(func=_list)
 
 

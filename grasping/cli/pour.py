@@ -5,12 +5,12 @@ the global model defaults to ``trained/global-bo.npz``.
 """
 
 from __future__ import annotations
-from graspchain.paths import TRAINED_DIR
 
 import argparse
 from pathlib import Path
 
-from grasping.cli.common import add_backend_options
+from graspchain.paths import TRAINED_DIR
+from grasping.cli.common import add_backend_options, add_json_flag
 
 DEFAULT_MODEL = str(TRAINED_DIR / "global-bo.npz")
 RUNS = Path("runs/pour")
@@ -22,7 +22,7 @@ def _bo_log(bottle: str, seed: int) -> str:
 
 def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--seed", type=int, default=0, help="job seed (default 0)")
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    add_json_flag(p)
     if workers:
         add_backend_options(p, "trials")
 
@@ -50,7 +50,7 @@ def register(top, groups) -> None:
 
     ch = groups["train"].add_parser("choices", help="precompute a global model's choice per perceived radius step")
     ch.add_argument("--model", default=DEFAULT_MODEL, help="global model (default trained/global-bo.npz)")
-    ch.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    add_json_flag(ch)
     ch.set_defaults(func=_train_choices)
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
@@ -116,22 +116,16 @@ def _train_global(args) -> int:
     logs = args.logs or [_bo_log(b, args.seed) for b in args.bottles]
     rep = train_global(logs, args.out)
     if not args.no_choices:
-        rep["choices"] = _choices(rep["model"])
+        from grasping.pour.jobs import build_choices
+
+        rep["choices"] = build_choices(rep["model"])
     return _emit(args, rep, f"global model on {rep['samples']} samples of {', '.join(rep['bottles'])}: {rep['model']}")
 
 
-def _choices(model: str) -> dict:
-    from grasping.pour.choices import build
-    from grasping.pour.policy import RADIUS_QUANTUM_M, ROBUST_KAPPA
-
-    return build(model, ROBUST_KAPPA, RADIUS_QUANTUM_M)
-
-
 def _train_choices(args) -> int:
-    from learning.global_model import GlobalModel
+    from grasping.pour.jobs import build_choices
 
-    GlobalModel.load(args.model)  # a missing or corrupt model: one line, exit 2
-    rep = _choices(args.model)
+    rep = build_choices(args.model)
     return _emit(args, rep, f"{rep['radii']} choices for radii {rep['radius_range_m'][0]:.4f}-"
                             f"{rep['radius_range_m'][1]:.4f} m in {rep['seconds']} s: {rep['table']}")
 

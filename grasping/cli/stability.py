@@ -96,23 +96,13 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _load(model: str):
+def _eval(args: argparse.Namespace) -> int:
+    from grasping.cli.common import emit_json
+    from grasping.stability.model import evaluate_stability, strip_curves, training_split_seed
     from learning.stability_pipeline import StabilityPipeline
 
-    return StabilityPipeline.load(model)
-
-
-def _eval(args: argparse.Namespace) -> int:
-    from graspchain.modelfile import load_arrays
-    from grasping.cli.common import emit_json
-    from grasping.stability.model import evaluate_stability, strip_curves
-    from learning.stability_pipeline import KIND, FORMAT_VERSION
-
-    pipe = _load(args.model)
-    split_seed = args.split_seed
-    if split_seed is None:
-        _, side = load_arrays(args.model, kind=KIND, version=FORMAT_VERSION)
-        split_seed = int(side.get("meta", {}).get("split_seed", 0))
+    pipe = StabilityPipeline.load(args.model)
+    split_seed = training_split_seed(args.model) if args.split_seed is None else args.split_seed
     figures = evaluate_stability(pipe, args.data, split_seed, svm=args.svm)
     if args.plots:
         from grasping.stability.plots import plot_density, plot_roc
@@ -139,6 +129,7 @@ def _adaptation(args: argparse.Namespace) -> int:
     from grasping.cli.common import emit_json
     from grasping.stability.adaptation import PRESETS
     from grasping.stability.supported_weight import WeightTestConfig, paired_runs, summarise
+    from learning.stability_pipeline import StabilityPipeline
     from sim.objects import get
 
     if args.runs < 1:
@@ -148,7 +139,7 @@ def _adaptation(args: argparse.Namespace) -> int:
     if not getattr(get(args.object), "seed_weights_kg", ()):
         raise InputError(f"--object: expected an object with Table I weights (cola-can, food-box, box, cup), "
                          f"got {args.object!r}")
-    _load(args.model)  # a missing or corrupt model: one line, exit 2, before any physics
+    StabilityPipeline.load(args.model)  # a missing or corrupt model: one line, exit 2, before any physics
     config = WeightTestConfig(rate_kgps=args.rate_gps / 1000.0, seed=args.seed)
     bar = tqdm(total=args.runs, desc=f"adaptation {args.object}", disable=args.no_progress, file=sys.stderr)
     try:

@@ -21,14 +21,13 @@ demonstrations then hold re-grasps). Files of an item:
 
 from __future__ import annotations
 
-import io
-import zipfile
 from dataclasses import dataclass
 
 import numpy as np
 
 from graspchain.config import require
 from graspchain.io import dumps_json
+from graspchain.npz import npz_bytes
 from grasping.sheet.expert import LIFT_UNTIL_DEG, run_expert
 from sim.objects import get as get_object
 from sim.objects.primitives import SheetSpec
@@ -93,22 +92,6 @@ class SheetDemosJob:
     def task(self) -> SheetTaskConfig:
         return SheetTaskConfig(frame_rate_hz=self.frame_rate_hz, size_scale=tuple(self.size_scale),
                                thickness_scale=tuple(self.thickness_scale))
-
-
-def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
-    """An ``.npz`` archive (loadable with ``np.load(..., allow_pickle=False)``) whose bytes depend
-    only on the arrays: entries in the given order, fixed timestamps, deflate level 6."""
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=6) as zf:
-        for key, value in arrays.items():
-            arr = np.asarray(value)
-            arr = arr if arr.flags.c_contiguous else arr.copy()
-            member = io.BytesIO()
-            np.lib.format.write_array(member, arr, allow_pickle=False)
-            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, member.getvalue())
-    return buf.getvalue()
 
 
 def make_context(spec: SheetDemosJob) -> dict[float, World]:

@@ -31,14 +31,13 @@ stops within 3 mm).
 
 from __future__ import annotations
 
-import io
-import zipfile
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from graspchain.config import require
 from graspchain.io import dumps_json
+from graspchain.npz import npz_bytes
 from grasping.stability.trial import StiffnessSchedule, minimal_stable_stiffness, record_trial
 from sim.hands.impedance import Preshape
 from sim.tasks.impedance_grasp import GraspSetup, build_grasp
@@ -46,7 +45,7 @@ from sim.objects import get
 from sim.tactile import BioTacConfig
 from sim.world import World, WorldConfig
 
-__all__ = ["TactileJob", "make_item", "make_context", "trial_plan", "npz_bytes", "NEGATIVE_KINDS"]
+__all__ = ["TactileJob", "make_item", "make_context", "trial_plan", "NEGATIVE_KINDS"]
 
 NEGATIVE_KINDS = ("low-stiffness", "overweight", "loading")
 
@@ -136,20 +135,6 @@ def trial_plan(spec: TactileJob, index: int) -> dict:
             "positive": positive, "negative_kind": negative_kind}
 
 
-def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
-    """An ``.npz`` archive of ``arrays`` whose bytes depend only on the arrays (fixed zip
-    timestamps; ``numpy.savez`` stamps the current time)."""
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        for key in sorted(arrays):
-            member = io.BytesIO()
-            np.lib.format.write_array(member, np.ascontiguousarray(arrays[key]), allow_pickle=False)
-            info = zipfile.ZipInfo(key + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, member.getvalue())
-    return buf.getvalue()
-
-
 def make_context(spec: TactileJob) -> World:
     return World(WorldConfig(timestep_s=spec.timestep_s))
 
@@ -198,4 +183,4 @@ def make_item(spec: TactileJob, index: int, world: World) -> dict[str, bytes]:
             "schedule_seed": schedule_seed,
             "label_rule": "1 stable; 0 unstable: lost within 0.5 s, or slip >= 2 mm/s (0.1 s window) with > 3 mm "
                           "of slip; 2 transient: brief slip under 3 mm"}
-    return {"trial.npz": npz_bytes(record.arrays), "trial.json": dumps_json(meta).encode()}
+    return {"trial.npz": npz_bytes({k: record.arrays[k] for k in sorted(record.arrays)}), "trial.json": dumps_json(meta).encode()}

@@ -366,3 +366,14 @@ def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, w
     trials = sorted((r for r in log.read() if r.get("event") == "trial"), key=lambda r: r["trial"])
     successes = [r["x"] for r in trials if r["y"] <= SUCCESS_PENALTY]
     return {"log": str(log.path), **_summary(trials), "successful_thetas": successes}
+
+
+def build_choices(model_path: str) -> dict:
+    """The policy's choice table for the global model at ``model_path``
+    (:func:`grasping.pour.choices.build` with the policy's kappa and radius step); a missing or
+    corrupt model raises :class:`~graspchain.errors.ModelFileError` before any work."""
+    from grasping.pour.choices import build
+    from grasping.pour.policy import RADIUS_QUANTUM_M
+
+    GlobalModel.load(model_path)
+    return build(model_path, ROBUST_KAPPA, RADIUS_QUANTUM_M)

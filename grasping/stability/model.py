@@ -216,6 +216,15 @@ def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: 
     return out
 
 
+def training_split_seed(model_path) -> int:
+    """The split seed a trained pipeline file was trained with (its sidecar's ``meta``; 0 if absent)."""
+    from graspchain.modelfile import load_arrays
+    from learning.stability_pipeline import FORMAT_VERSION, KIND
+
+    _, side = load_arrays(model_path, kind=KIND, version=FORMAT_VERSION)
+    return int(side.get("meta", {}).get("split_seed", 0))
+
+
 def strip_curves(figures: dict) -> dict:
     """``figures`` without the ROC arrays (for ``--json``)."""
     out = {k: v for k, v in figures.items() if k != "sets"}

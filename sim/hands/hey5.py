@@ -76,6 +76,7 @@ import numpy as np
 import pybullet as p
 
 from graspchain.config import require
+from sim import quaternion
 
 ACTUATORS = ("thumb", "index", "mrl")
 ACTUATOR_MAX = {"thumb": 6.1, "index": 6.7, "mrl": 9.1}  # rad, the seed's Table 1 ranges
@@ -195,11 +196,6 @@ class HandConfig:
         return tuple(k / moment_arm_m**2 for k in self.joint_stiffness(finger))
 
 
-def _axis_quat_x_to(direction: float) -> list[float]:
-    """Quaternion rotating a capsule's local z onto +x (direction +1) or -x (-1)."""
-    return list(p.getQuaternionFromEuler([0.0, direction * np.pi / 2, 0.0]))
-
-
 class Hey5Hand:
     """The hand in one pybullet client. Call :meth:`update` before every physics step (a World
     step hook); command the wrist with :meth:`move_to` and the actuators with :meth:`set_targets`.
@@ -241,10 +237,10 @@ class Hey5Hand:
                 centre = [sgn * length / 2, 0.0, 0.0]
                 cols.append(b.createCollisionShape(p.GEOM_CAPSULE, radius=r, height=max(length - 2 * r, 0.001),
                                                    collisionFramePosition=centre,
-                                                   collisionFrameOrientation=_axis_quat_x_to(1.0)))
+                                                   collisionFrameOrientation=quaternion.about_axis(1, np.pi / 2)))
                 viss.append(b.createVisualShape(p.GEOM_CAPSULE, radius=r, length=max(length - 2 * r, 0.001),
                                                 visualFramePosition=centre,
-                                                visualFrameOrientation=_axis_quat_x_to(1.0),
+                                                visualFrameOrientation=quaternion.about_axis(1, np.pi / 2),
                                                 rgbaColor=[0.85, 0.85, 0.85, 1]))
                 masses.append(c.phalanx_masses_kg[min(i, 2)])
                 inertial.append(centre)

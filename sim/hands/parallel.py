@@ -43,6 +43,7 @@ import numpy as np
 import pybullet as p
 
 from graspchain.config import require
+from sim import quaternion
 
 LEFT, RIGHT = 0, 1
 FINGER_LINKS = (0, 2)
@@ -101,26 +102,6 @@ class ParallelGripperConfig:
 def _box_inertia(m: float, size) -> list[float]:
     x, y, z = size
     return [m * (y * y + z * z) / 12, m * (x * x + z * z) / 12, m * (x * x + y * y) / 12]
-
-
-def quat_from_matrix(R: np.ndarray) -> list[float]:
-    """Quaternion (x, y, z, w) of a rotation matrix whose columns are a frame's axes."""
-    m = np.asarray(R, dtype=float)
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = np.sqrt(tr + 1.0) * 2
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.asarray(q, dtype=float)
-    return (q / np.linalg.norm(q)).tolist()
 
 
 class ParallelGripper:
@@ -186,7 +167,7 @@ class ParallelGripper:
                                                     rgbaColor=[0.1, 0.1, 0.1, 1]))
             links["mass"].append(c.pad_mass_kg)
             links["pos"].append([0, 0, 0])
-            links["orn"].append(quat_from_matrix(PAD_AXES[side]))
+            links["orn"].append(quaternion.from_matrix(PAD_AXES[side]))
             links["ipos"].append(back)
             links["inertia"].append(_box_inertia(c.pad_mass_kg, [2 * h for h in pad_half]))
             links["parent"].append(FINGER_LINKS[side] + 1)  # linkParentIndices count the base as 0

@@ -64,10 +64,6 @@ class ObjectSpec(abc.ABC):
         """Radius of a circle in the table plane that covers the object (m), for placement."""
 
 
-def yaw_quaternion(yaw: float) -> list[float]:
-    return [0.0, 0.0, float(np.sin(yaw / 2)), float(np.cos(yaw / 2))]
-
-
 def set_body_dynamics(bullet, body: int, link: int, spec: ObjectSpec, inertia_diagonal=None) -> None:
     """Friction, restitution and sleeping for a freshly built object body."""
     import pybullet as p

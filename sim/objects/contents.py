@@ -37,7 +37,8 @@ import pybullet as p
 
 from graspchain.config import require
 from graspchain.errors import InputError
-from sim.objects.base import ObjectSpec, yaw_quaternion
+from sim.objects.base import ObjectSpec
+from sim.quaternion import about_axis
 from sim.objects.bottle import COLLISION_MARGIN_M, BottleSpec
 from sim.objects.meshcache import convex_pieces_obj
 from sim.objects.primitives import BoxSpec, FrustumSpec, _box_inertia
@@ -188,7 +189,7 @@ class FilledSpec:
         link_inertia = [_CHAIN_MASS_KG * 1e-4] * 3
         body = b.createMultiBody(
             baseMass=self.rigid_mass_kg, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-            basePosition=[float(v) for v in position], baseOrientation=yaw_quaternion(yaw),
+            basePosition=[float(v) for v in position], baseOrientation=about_axis(2, yaw),
             baseInertialFramePosition=com.tolist(),
             linkMasses=[_CHAIN_MASS_KG, _CHAIN_MASS_KG, c.moving_mass_kg],
             linkCollisionShapeIndices=[-1, -1, -1], linkVisualShapeIndices=[-1, -1, -1],

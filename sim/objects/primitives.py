@@ -14,7 +14,8 @@ import numpy as np
 import pybullet as p
 
 from graspchain.config import require
-from sim.objects.base import ObjectSpec, set_body_dynamics, yaw_quaternion
+from sim.objects.base import ObjectSpec, set_body_dynamics
+from sim.quaternion import about_axis
 from sim.objects.bottle import COLLISION_MARGIN_M
 from sim.objects.meshcache import convex_pieces_obj, visual_obj
 
@@ -67,7 +68,7 @@ class BoxSpec(ObjectSpec):
                                        rgbaColor=list(rgba if rgba is not None else self.rgba))
         body = bullet.createMultiBody(
             baseMass=self.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-            basePosition=[float(v) for v in position], baseOrientation=yaw_quaternion(yaw),
+            basePosition=[float(v) for v in position], baseOrientation=about_axis(2, yaw),
             baseInertialFramePosition=[0, 0, half[2]])
         set_body_dynamics(bullet, body, -1, self, _box_inertia(self.mass, self.size_m))
         return body
@@ -149,7 +150,7 @@ class PocketBoxSpec(SheetSpec):
         inertia += w * np.array([d[1] ** 2 + d[2] ** 2, d[0] ** 2 + d[2] ** 2, d[0] ** 2 + d[1] ** 2])
         body = bullet.createMultiBody(
             baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-            basePosition=[float(v) for v in position], baseOrientation=yaw_quaternion(yaw),
+            basePosition=[float(v) for v in position], baseOrientation=about_axis(2, yaw),
             baseInertialFramePosition=com.tolist())
         set_body_dynamics(bullet, body, -1, self, inertia)
         return body
@@ -236,7 +237,7 @@ class FrustumSpec(ObjectSpec):
         mass, com, inertia = self.mass_properties()
         body = bullet.createMultiBody(
             baseMass=mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-            basePosition=[float(v) for v in position], baseOrientation=yaw_quaternion(yaw),
+            basePosition=[float(v) for v in position], baseOrientation=about_axis(2, yaw),
             baseInertialFramePosition=com.tolist())
         set_body_dynamics(bullet, body, -1, self, inertia)
         return body

@@ -27,7 +27,7 @@ from graspchain.errors import InputError
 from sim.hands.impedance import (FingertipContact, ImpedanceHand, ImpedanceHandConfig, Preshape, fingertip_contacts,
                                  preshape_fingertips, rest_lengths_of)
 from sim.objects import BottleSpec, BoxSpec, FrustumSpec, get
-from sim.objects.base import yaw_quaternion
+from sim.quaternion import about_axis
 from sim.tactile import BioTacArray, BioTacConfig
 
 
@@ -130,7 +130,7 @@ def build_grasp(world, setup: GraspSetup, hand_config: ImpedanceHandConfig = Imp
         set_body_mass(b, body, setup.mass_kg)
     com = np.asarray(b.getBasePositionAndOrientation(body)[0])
     holder = b.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], com.tolist(),
-                                childFrameOrientation=yaw_quaternion(yaw))
+                                childFrameOrientation=about_axis(2, yaw))
     placed = touching.copy()
     outward = placed.copy()
     outward[:, 2] = 0.0

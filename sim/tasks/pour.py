@@ -41,6 +41,7 @@ import numpy as np
 from graspchain.config import require
 from graspchain.errors import SimulationError
 from sim.hands.hey5 import ACTUATOR_MAX, HandConfig, Hey5Hand
+from sim import quaternion
 from sim.objects.squeezable import PlacedSqueezable, SqueezableBottle
 from sim.world import World, WorldConfig
 
@@ -159,19 +160,6 @@ class _Failed(Exception):
         self.reason = reason
 
 
-def quat_angle_deg(q) -> float:
-    """Rotation angle (deg) of the unit quaternion ``q`` (xyzw)."""
-    return float(2 * np.degrees(np.arccos(np.clip(abs(float(q[3])), 0.0, 1.0))))
-
-
-def quat_relative(q_ref, q) -> np.ndarray:
-    """``q_ref^-1 * q`` for xyzw quaternions."""
-    x1, y1, z1, w1 = -q_ref[0], -q_ref[1], -q_ref[2], q_ref[3]
-    x2, y2, z2, w2 = q
-    return np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2, w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
-
-
 class OutcomeMonitor:
     """The marker-ring analogue: judges the task from bottle poses (and the wall's dent).
 
@@ -220,7 +208,7 @@ class OutcomeMonitor:
     def held(self, pos, quat, base_height_m: float) -> None:
         """While carried: slip and in-hand rotation relative to the reference."""
         slip = float(np.linalg.norm(np.asarray(pos, float) - self.ref[0]))
-        tilt = quat_angle_deg(quat_relative(self.ref[1], np.asarray(quat, float)))
+        tilt = quaternion.angle_deg(quaternion.relative(self.ref[1], np.asarray(quat, float)))
         self.max_slip_m = max(self.max_slip_m, slip)
         self.max_inhand_tilt_deg = max(self.max_inhand_tilt_deg, tilt)
         if slip > self.config.slip_limit_m:
@@ -243,8 +231,7 @@ class OutcomeMonitor:
 
 def _tilt_quat(deg: float) -> list[float]:
     """Rotation by ``deg`` about -x (palm frame = world in the grasp pose): bottle top -> +y."""
-    a = -np.radians(deg) / 2
-    return [float(np.sin(a)), 0.0, 0.0, float(np.cos(a))]
+    return quaternion.about_axis(0, -np.radians(deg))
 
 
 class PourTrial:

@@ -7,7 +7,7 @@ import pytest
 
 from graspchain.config import from_mapping
 from graspchain.errors import FieldError
-from grasping.dataset.sheet_demos import SheetDemosJob, key_states, make_context, make_item, npz_bytes
+from grasping.dataset.sheet_demos import SheetDemosJob, key_states, make_context, make_item
 from grasping.dataset.spec import KINDS, load_job
 
 TINY = {"kind": "sheet-demos", "name": "t", "demos": 1, "seed": 5, "objects": ["ptp-sheet"], "frame_rate_hz": 2.0}
@@ -52,14 +52,6 @@ def test_thickness_scale_reaches_the_task_and_scales_the_sheet():
 def test_key_states_are_the_frames_where_the_motion_changes():
     motions = np.array([1, 1, 1, 3, 3, 0, 0, 0, 0])
     assert key_states(motions) == [0, 3, 5, 8]
-
-
-def test_npz_bytes_are_stable_and_loadable():
-    arrays = {"a": np.arange(6).reshape(2, 3), "b": np.float64(0.5)}
-    data = npz_bytes(arrays)
-    assert data == npz_bytes(arrays)
-    with np.load(io.BytesIO(data), allow_pickle=False) as z:
-        assert z["a"].tolist() == [[0, 1, 2], [3, 4, 5]] and float(z["b"]) == 0.5
 
 
 @pytest.mark.slow

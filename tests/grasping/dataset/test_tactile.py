@@ -1,4 +1,3 @@
-import io
 import json
 from pathlib import Path
 
@@ -8,7 +7,7 @@ import pytest
 from graspchain.errors import FieldError
 from grasping.dataset.runner import run_job
 from grasping.dataset.spec import KINDS, load_job
-from grasping.dataset.tactile import TactileJob, npz_bytes, trial_plan
+from grasping.dataset.tactile import TactileJob, trial_plan
 
 ROOT = Path(__file__).resolve().parents[3]
 SMALL = ROOT / "datasets" / "tactile-small.toml"
@@ -34,14 +33,6 @@ def test_bad_fields_name_the_file(tmp_path):
         load_job(bad)
     with pytest.raises(FieldError, match="weight_indices"):
         TactileJob(kind="tactile", name="x", weight_indices=(7,))
-
-
-def test_npz_bytes_are_deterministic_and_pickle_free():
-    arrays = {"a": np.arange(5.0), "b": np.ones((2, 3), dtype=np.int8)}
-    data = npz_bytes(arrays)
-    assert data == npz_bytes(dict(reversed(list(arrays.items()))))
-    with np.load(io.BytesIO(data), allow_pickle=False) as z:
-        np.testing.assert_array_equal(z["b"], arrays["b"])
 
 
 def test_tiny_job_is_deterministic_and_labelled_by_physics(tmp_path):

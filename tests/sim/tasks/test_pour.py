@@ -7,15 +7,11 @@ import pytest
 
 from graspchain.errors import FieldError
 from sim.objects.squeezable import squeezable
+from sim.quaternion import about_axis
 from sim.tasks.pour import (PENALTY, GraspParams, GraspTarget, OutcomeMonitor, PourConfig, _Failed,
                             run_trial)
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-def _quat_about_x(deg: float) -> np.ndarray:
-    a = np.radians(deg) / 2
-    return np.array([np.sin(a), 0.0, 0.0, np.cos(a)])
 
 
 def ground_truth_target_for_tests(bottle, base_xy=(0.0, 0.0)) -> GraspTarget:
@@ -44,12 +40,12 @@ def _script(monitor: OutcomeMonitor, poses) -> tuple[str, str | None, float]:
 
 def test_penalty_of_scripted_pose_sequences():
     cfg = PourConfig()
-    held = (np.array([0.0, 0.002, -0.003]), _quat_about_x(5.0), 0.1)
+    held = (np.array([0.0, 0.002, -0.003]), np.array(about_axis(0, np.radians(5.0))), 0.1)
     full = _script(OutcomeMonitor(cfg, 0.008), [held, held, held])
     assert full == ("place", None, -300.0)
     dropped = (np.array([0.0, 0.0, -0.08]), IDENTITY, 0.0)
     assert _script(OutcomeMonitor(cfg, 0.008), [dropped]) == ("grasp", "dropped", 100.0)
-    turned = (np.zeros(3), _quat_about_x(cfg.inhand_tilt_limit_deg + 5), 0.12)
+    turned = (np.zeros(3), np.array(about_axis(0, np.radians(cfg.inhand_tilt_limit_deg + 5))), 0.12)
     assert _script(OutcomeMonitor(cfg, 0.008), [held, turned]) == ("lift", "tilted_in_hand", -100.0)
     slid = (np.array([0.0, 0.0, -0.04]), IDENTITY, 0.08)
     assert _script(OutcomeMonitor(cfg, 0.008), [held, held, slid]) == ("tilt45", "slipped", -150.0)
