@@ -8,8 +8,8 @@ stiffness ``K``, rest lengths ``L`` and tactile reading ``S``. It asks the learn
 - ``stable``: nothing (an exploration in progress ends);
 - ``impedance``: the stiffness is set to the GMR expectation ``E[K | L, S]`` of eq. (6), clipped
   to ``[k_min_npm, k_max_npm]`` (the hand's physical range) and, with ``raise_only`` (default),
-  never below the current stiffness (a grasp predicted unstable is not loosened: measured on
-  the Table II runs, letting eq. (6) lower it lost grasps, see docs/stability.md);
+  never below the current stiffness (a grasp predicted unstable is not loosened; why:
+  docs/stability.md);
 - ``explore``: finger 1 moves towards the rest lengths ``L^c`` of the
   nearest component (eqs. 7–8, the gradient ``v`` of ``J = Σ (L_i − L^c_i)²`` with respect to
   finger 1's position, projected on the contact tangent plane, ``α = 0.03``, the component

@@ -47,15 +47,13 @@ Realism check: with every joint blocked, one radian of over-closure loads the ac
 ``sum_j k_j c_j**2`` N m (virtual work, :meth:`HandConfig.actuator_torque_per_rad`): 0.19
 (thumb), 0.09 (index) and 0.15 (middle-ring-little) N m/rad, so even the largest over-closure
 of Table 1 (about 3-4.5 rad beyond first contact) asks 0.2-0.7 N m, within the 2 N m effort
-limit PAL's ``hey5_description`` URDF gives each Hey-5 actuator. The first version had half
-these stiffnesses: its fingers pressed a 0.52 kg carton with 1-6 N and it slipped or turned
-in the hand in 22 of 27 coarse-grid grasps (measured), where the seed's hand pours from it.
+limit PAL's ``hey5_description`` URDF gives each Hey-5 actuator (why these stiffnesses and not
+softer ones: docs/bottle.md).
 
 Implementation: each joint is a force-limited position motor with target ``c_j a`` and force
 limit ``k_j (|c_j a - q_j| + damping_time_s |qdot_j|) + band_preload_nm`` re-set before every
 step. The preload (0.01 N m, the bands' pretension) keeps an open finger in place while the
-wrist accelerates: without it the limit vanishes at the target and the open fingers flopped
-by up to 0.25 rad at the end of the approach and struck the bottle wall (measured). The motor is a velocity constraint solved
+wrist accelerates (without it the limit vanishes at the target). The motor is a velocity constraint solved
 implicitly, so the spring is stable at 1/240 s on 10 g phalanges, where an explicit spring
 torque of that stiffness oscillates; when blocked it presses with exactly the spring torque.
 Actuators move towards their targets at ``actuator_speed`` rad/s.

@@ -19,7 +19,7 @@ Model (body frame of the bottle: origin at the centre of the base, z up, metres)
 
   ``k`` is the preset's ``wall_stiffness_npm`` times ``stiffness_scale`` (3: the preset value
   is for a finger-sized patch, a stave spans the whole band). The default is one ring of 8
-  vertical staves: 4 rings caught fingertips on the ring edges (measured contact spikes). The law is applied by a force-limited position
+  vertical staves (no ring edges for fingertips to catch on; docs/bottle.md). The law is applied by a force-limited position
   motor on each stave joint (target 0, force limit F(d) re-set before every step): the motor is
   a constraint, so the spring is stable at 1/240 s even for light staves, and a stave pushed by
   a finger deflects until the finger force equals F(d).

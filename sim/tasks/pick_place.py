@@ -22,8 +22,8 @@ Outcomes come from the physics alone, in this order of precedence:
 - ``success`` otherwise.
 
 A dropped object leaves the experiment: from the drop on, it no longer collides with the
-gripper, so the route's placing motion cannot land the pads on the fallen object (that used to
-read 80–400 N on one pad, counted a dropped cup as crushed and once blew the simulation up).
+gripper, so the route's placing motion cannot land the pads on the fallen object and read its
+force as a crush (docs/reactive.md).
 The trial still runs to the end of the route (the controller's cost counts those samples).
 The time of the first failure of each kind is kept (``drop_time_s``, ``slip_time_s``,
 ``crush_time_s``).
