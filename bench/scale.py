@@ -76,18 +76,12 @@ def demo_and_infer() -> dict:
         out["demo_seconds"] = round(seconds, 2)
         out["demo_peak_mb"] = round(peak_kb / 1024, 1)
         out["demo_ok"] = proc.returncode == 0
-        if (Path(tmp) / "camera.json").exists() and _has_infer():
+        if (Path(tmp) / "camera.json").exists():
             seconds, _, proc = _timed(CLI + ["infer", "--rgb", f"{tmp}/rgb.png", "--depth", f"{tmp}/depth.png",
                                              "--camera", f"{tmp}/camera.json"])
             out["infer_process_seconds"] = round(seconds, 2)
             out.update(_infer_in_process(Path(tmp)))
     return out
-
-
-def _has_infer() -> bool:
-    from grasping.cli import main as cli
-
-    return "grasping.cli.infer" in cli.COMMAND_MODULES
 
 
 def _infer_in_process(folder: Path) -> dict:
