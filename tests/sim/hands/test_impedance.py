@@ -1,24 +1,10 @@
 import numpy as np
 import pytest
 
-from graspchain.errors import FieldError, InputError
-from sim.hands.impedance import (ImpedanceHand, ImpedanceHandConfig, Preshape, preshape_fingertips, rest_lengths_of,
-                                 vf_rotation)
+from graspchain.errors import InputError
+from graspchain.tripod import preshape_fingertips, rest_lengths_of
+from sim.hands.impedance import ImpedanceHand, ImpedanceHandConfig, vf_rotation
 from sim.world import World, WorldConfig
-
-
-def test_preshape_places_fingertips_on_the_surface_normal():
-    q = preshape_fingertips(0.033, Preshape(spread_m=0.02, gap_m=0.0))
-    np.testing.assert_allclose(np.linalg.norm(q[:, :2], axis=1), 0.033 + 0.015)  # round: radius + pad
-    contacts = q[:, :2] * 0.033 / 0.048  # the contact points lie on the radius to the centres
-    np.testing.assert_allclose(contacts[:2, 1], [-0.02, 0.02])
-    assert q[2, 0] > 0 > q[0, 0] and q[2, 1] == 0
-    flat = preshape_fingertips(0.02, Preshape(gap_m=0.0), "flat")
-    np.testing.assert_allclose(np.abs(flat[:, 0]), 0.035)
-    with pytest.raises(InputError):
-        preshape_fingertips(0.01, Preshape(spread_m=0.02))
-    with pytest.raises(FieldError):
-        Preshape(spread_m=-1.0)
 
 
 def test_virtual_frame_rotation_is_orthonormal():
