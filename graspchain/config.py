@@ -3,7 +3,8 @@
 A config class is a ``@dataclass(frozen=True)`` whose ``__post_init__`` validates values with
 :func:`require`. :func:`from_mapping` converts a parsed TOML/JSON mapping into such a class,
 checking types field by field (nested dataclasses, tuples, lists of dataclasses, ``Literal``,
-``Optional``) and rejecting unknown keys, and re-raises every problem as a
+``Optional``) and rejecting unknown keys and non-finite numbers (``inf``, ``nan``, and values
+beyond ``±1e300``: no physical field reaches them), and re-raises every problem as a
 :class:`~graspchain.errors.FieldError` naming the file and the dotted field path.
 """
 
@@ -102,8 +103,8 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
             raise FieldError(path, "an integer", value)
         return value
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise FieldError(path, "a number", value)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not abs(value) < 1e300:
+            raise FieldError(path, "a finite number", value)
         return float(value)
     if tp is str:
         if not isinstance(value, str):

@@ -2,21 +2,23 @@
 
 ``NAME.npz`` (or ``NAME.pt``) holds the numbers; ``NAME.json`` holds ``format``, ``kind``,
 ``format_version``, ``sha256`` of the array file, the graspchain version and free-form
-metadata (config, seed, data hash, scores). Loading checks all of them and raises
-:class:`~graspchain.errors.ModelFileError` naming the file on any mismatch.
+metadata (config, seed, data hash, scores). Loading checks all of them (and that no array holds
+NaN) and raises :class:`~graspchain.errors.ModelFileError` naming the file on any mismatch or
+an unreadable file.
 """
 
 from __future__ import annotations
 
 import hashlib
 import io
+import os
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 import graspchain
-from graspchain.errors import ModelFileError
+from graspchain.errors import InputError, ModelFileError
 from graspchain.io import atomic_write_bytes, atomic_write_json, read_json
 
 FORMAT = "graspchain-model"
@@ -67,16 +69,18 @@ def save_arrays(path: str | Path, arrays: Mapping[str, np.ndarray], *, kind: str
 
 def _check(path: Path, kind: str, version: int) -> tuple[dict, bytes]:
     side = _sidecar(path)
-    if not path.is_file():
-        raise ModelFileError("model file not found", source=str(path))
-    if not side.is_file():
-        raise ModelFileError(f"metadata file {side.name} not found next to the model", source=str(path))
+    for file, what in ((path, "model file"), (side, f"metadata file {side.name} next to the model")):
+        try:
+            if not os.path.isfile(file):
+                raise ModelFileError(f"{what} not found", source=str(path))
+            if not os.access(file, os.R_OK):
+                raise ModelFileError(f"{what} is not readable (permission denied)", source=str(path))
+        except OSError as exc:
+            raise ModelFileError(f"cannot read {what} ({exc.strerror})", source=str(path)) from None
     try:
         meta = read_json(side, "model metadata")
-    except ModelFileError:
-        raise
-    except Exception as exc:  # InputError from read_json
-        raise ModelFileError(str(exc.args[0]) if exc.args else "unreadable metadata") from None
+    except InputError as exc:
+        raise ModelFileError(exc.detail, source=exc.source) from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise ModelFileError(f"not a graspchain model metadata file (expected \"format\": \"{FORMAT}\")",
                              source=str(side))
@@ -86,7 +90,10 @@ def _check(path: Path, kind: str, version: int) -> tuple[dict, bytes]:
         raise ModelFileError(
             f"format_version is {meta.get('format_version')!r}, this graspchain reads version {version}",
             source=str(side))
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ModelFileError(f"cannot read model file ({exc.strerror})", source=str(path)) from None
     if sha256_bytes(data) != meta.get("sha256"):
         raise ModelFileError("file content does not match the sha256 in its metadata (corrupt or edited)",
                              source=str(path))
@@ -102,6 +109,9 @@ def load_arrays(path: str | Path, *, kind: str, version: int) -> tuple[dict[str,
             arrays = {k: npz[k] for k in npz.files}
     except Exception as exc:
         raise ModelFileError(f"cannot read arrays ({exc.__class__.__name__})", source=str(path)) from None
+    for key, arr in arrays.items():
+        if arr.dtype.kind in "fc" and np.isnan(arr).any():
+            raise ModelFileError(f"array '{key}' holds NaN (expected numbers)", source=str(path))
     return arrays, meta
 
 

@@ -38,6 +38,9 @@ def test_round_trip_and_int_to_float():
     ({"count": 1, "inner": {"size": [1]}}, "inner.size", "2 values"),
     ({"count": 1, "groups": [{"label": 5}]}, "groups[0].label", "a string"),
     ({"count": 1, "extra": 1}, "extra", "unknown"),
+    ({"count": 1, "ratio": float("nan")}, "ratio", "a finite number, got nan"),
+    ({"count": 1, "ratio": 1e300}, "ratio", "a finite number, got 1e+300"),
+    ({"count": 1, "inner": {"size": [float("-inf"), float("inf")]}}, "inner.size[0]", "a finite number, got -inf"),
 ])
 def test_errors_name_the_field(data, field, text):
     with pytest.raises(FieldError) as info:

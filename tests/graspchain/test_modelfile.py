@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -47,3 +48,24 @@ def test_state_dict_round_trip(tmp_path):
     other.load_state_dict(state)
     assert torch.equal(other.weight, net.weight)
     assert json.loads(path.with_suffix(".json").read_text())["kind"] == "net"
+
+
+def test_unreadable_model_file_is_one_error(tmp_path, monkeypatch):
+    path = save_arrays(tmp_path / "m", {"w": np.arange(3.0)}, kind="toy", version=1)
+    real = Path.read_bytes
+
+    def denied(self):
+        if self == path:
+            raise PermissionError(13, "Permission denied", str(self))
+        return real(self)
+
+    monkeypatch.setattr(Path, "read_bytes", denied)
+    with pytest.raises(ModelFileError, match="cannot read model file") as info:
+        load_arrays(path, kind="toy", version=1)
+    assert str(path) in str(info.value)
+
+
+def test_nan_arrays_are_refused(tmp_path):
+    path = save_arrays(tmp_path / "m", {"w": np.array([1.0, np.nan])}, kind="toy", version=1)
+    with pytest.raises(ModelFileError, match="'w' holds NaN"):
+        load_arrays(path, kind="toy", version=1)
