@@ -7,20 +7,27 @@ allocating the image.
 
 ``CAMERA.json`` holds the BOP ``scene_camera`` keys of one view:
 
-- ``cam_K``: 9 numbers, the row-major 3x3 intrinsics (pixels), ``fx, fy > 0``;
-- ``depth_scale``: depth in millimetres = PNG value x ``depth_scale`` (> 0);
-- optional ``cam_R_w2c`` (9 numbers, a rotation) and ``cam_t_w2c`` (3 numbers, mm), both or
-  neither: ``x_cam = R @ x_world + t``;
-- optional ``width`` and ``height`` (pixels), which must match the images.
+- ``cam_K``: 9 numbers, the row-major 3x3 intrinsics (pixels): focal lengths ``fx, fy`` in
+  :data:`FOCAL_PX`, principal point ``cx, cy`` in ``[0, MAX_SIDE_PX]``, skew ``|s| <= fx``;
+- ``depth_scale``: depth in millimetres = PNG value x ``depth_scale``, in :data:`DEPTH_SCALE_MM`;
+- optional ``cam_R_w2c`` (9 numbers, a rotation) and ``cam_t_w2c`` (3 numbers, mm, each within
+  ``±MAX_TRANSLATION_MM``), both or neither: ``x_cam = R @ x_world + t``;
+- optional ``width`` and ``height`` (pixels, at most ``MAX_SIDE_PX``), which must match the images.
 
-Any other key is refused (a typo such as ``cam_k`` would otherwise silently drop data).
+Any other key is refused (a typo such as ``cam_k`` would otherwise silently drop data). A value
+outside its range is refused with one line naming the file, the field, the range and the value,
+before any arithmetic on it (so no overflow warning precedes the error).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import stat
 import struct
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,10 +35,14 @@ import cv2
 import numpy as np
 
 from graspchain.errors import InputError
+from graspchain.io import read_json
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 MAX_SIDE_PX = 16384
 MAX_PIXELS = 50_000_000
+FOCAL_PX = (1.0, 1e6)
+DEPTH_SCALE_MM = (1e-3, 100.0)
+MAX_TRANSLATION_MM = 1e5
 CAMERA_KEYS = ("cam_K", "depth_scale", "cam_R_w2c", "cam_t_w2c", "width", "height")
 _COLOR_TYPES = {0: "grey", 2: "RGB", 3: "palette", 4: "grey+alpha", 6: "RGBA"}
 
@@ -52,13 +63,15 @@ class CameraInfo:
 def png_header(path: Path, what: str) -> tuple[int, int, int, int]:
     """``(width, height, bit depth, colour type)`` from the IHDR chunk, without decoding."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{what} not found (expected an existing PNG file)", source=str(path))
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise InputError(f"{what} is not a regular file (expected a PNG file)", source=str(path))
         with open(path, "rb") as fh:
             head = fh.read(33)
+    except FileNotFoundError:
+        raise InputError(f"{what} not found (expected an existing PNG file)", source=str(path)) from None
     except OSError as exc:
-        raise InputError(f"cannot read {what}: {exc.strerror}", source=str(path)) from None
+        raise InputError(f"cannot read {what} ({exc.strerror})", source=str(path)) from None
     if len(head) < 33 or head[:8] != PNG_SIGNATURE or head[12:16] != b"IHDR":
         raise InputError(f"{what} is not a PNG file (expected a PNG image)", source=str(path))
     width, height, depth, color = struct.unpack(">IIBB", head[16:26])
@@ -68,9 +81,29 @@ def png_header(path: Path, what: str) -> tuple[int, int, int, int]:
     return width, height, depth, color
 
 
+@contextlib.contextmanager
+def _stderr_silenced():
+    """Route file descriptor 2 to ``/dev/null`` for the block: libpng prints its own
+    ``libpng error: ...`` line there on a corrupt PNG, before our one-line error."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 def _decode(path: Path, what: str, shape: tuple, dtype) -> np.ndarray:
-    data = np.fromfile(path, dtype=np.uint8)
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    try:
+        data = np.frombuffer(path.read_bytes(), dtype=np.uint8)
+    except OSError as exc:
+        raise InputError(f"cannot read {what} ({exc.strerror})", source=str(path)) from None
+    with _stderr_silenced():
+        image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     if image is None or image.shape != shape or image.dtype != dtype:
         raise InputError(f"{what} cannot be decoded (corrupt or truncated PNG)", source=str(path))
     return image
@@ -114,39 +147,25 @@ def read_depth(path: str | Path, size: tuple[int, int] | None = None) -> np.ndar
     return image
 
 
-def _reject_constant(name: str):
-    raise ValueError(f"non-finite number {name}")
-
-
-def load_json_strict(path: str | Path, what: str, finite_only: bool = True):
-    """Parse a JSON file, refusing NaN and Infinity (unless ``finite_only`` is false: the caller
-    then checks every value it uses and names the field); InputError naming the file otherwise."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{what} not found (expected an existing JSON file)", source=str(path))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {what}: {exc.__class__.__name__}", source=str(path)) from None
-    try:
-        return json.loads(text, parse_constant=_reject_constant) if finite_only else json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{what} is not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})",
-                         source=str(path)) from None
-    except ValueError as exc:
-        raise InputError(f"{what} holds a {exc} (expected finite numbers)", source=str(path)) from None
-
-
 def _numbers(entry: dict, key: str, count: int, source: str) -> np.ndarray:
     value = entry[key]
     ok = isinstance(value, list) and len(value) == count and all(
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     if not ok:
         raise InputError(f"'{key}': expected a list of {count} numbers, got {_short(value)}", source=source)
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except OverflowError:  # an integer beyond the float range
+        arr = np.full(count, np.inf)
     if not np.all(np.isfinite(arr)):
         raise InputError(f"'{key}': expected finite numbers, got {_short(value)}", source=source)
     return arr
+
+
+def _check_range(value: float, lo: float, hi: float, field: str, what: str, source: str) -> None:
+    """One-line InputError naming ``field``, the range ``[lo, hi]`` and ``value`` unless it lies inside."""
+    if not lo <= value <= hi:
+        raise InputError(f"{field}: expected {what} in [{lo:g}, {hi:g}], got {value:g}", source=source)
 
 
 def _short(value) -> str:
@@ -173,37 +192,49 @@ def parse_camera(entry, source: str) -> CameraInfo:
                          source=source)
     if not (K[1, 0] == 0 and K[2, 0] == 0 and K[2, 1] == 0 and K[2, 2] == 1):
         raise InputError("'cam_K': expected [fx, s, cx, 0, fy, cy, 0, 0, 1]", source=source)
+    for name, value in (("fx", K[0, 0]), ("fy", K[1, 1])):
+        _check_range(value, *FOCAL_PX, f"'cam_K' {name}", "a focal length (px)", source)
+    for name, value in (("cx", K[0, 2]), ("cy", K[1, 2])):
+        _check_range(value, 0, MAX_SIDE_PX, f"'cam_K' {name}", "a principal point (px)", source)
+    _check_range(K[0, 1], -K[0, 0], K[0, 0], "'cam_K' s", "a skew within ±fx (px)", source)
     scale = entry["depth_scale"]
-    if not isinstance(scale, (int, float)) or isinstance(scale, bool) or not (math.isfinite(scale) and scale > 0):
+    if not isinstance(scale, (int, float)) or isinstance(scale, bool) or not (
+            abs(scale) < 1e300 and math.isfinite(scale) and scale > 0):
         raise InputError(f"'depth_scale': expected a positive number (mm per depth unit), got {_short(scale)}",
                          source=source)
+    _check_range(scale, *DEPTH_SCALE_MM, "'depth_scale'", "a positive number (mm per depth unit)", source)
     R = t = None
     has_R, has_t = "cam_R_w2c" in entry, "cam_t_w2c" in entry
     if has_R != has_t:
         raise InputError("expected both 'cam_R_w2c' and 'cam_t_w2c' or neither", source=source)
     if has_R:
         R = _numbers(entry, "cam_R_w2c", 9, source).reshape(3, 3)
-        if np.abs(R @ R.T - np.eye(3)).max() > 1e-4 or np.linalg.det(R) < 0:
+        if np.abs(R).max() > 1 + 1e-4 or np.abs(R @ R.T - np.eye(3)).max() > 1e-4 or np.linalg.det(R) < 0:
             raise InputError("'cam_R_w2c': expected a rotation matrix (orthonormal, determinant +1)", source=source)
-        t = _numbers(entry, "cam_t_w2c", 3, source) / 1000.0
+        t = _numbers(entry, "cam_t_w2c", 3, source)
+        for i, value in enumerate(t):
+            _check_range(value, -MAX_TRANSLATION_MM, MAX_TRANSLATION_MM, f"'cam_t_w2c'[{i}]", "a translation (mm)",
+                         source)
+        t = t / 1000.0
     size = {}
     for key in ("width", "height"):
         if key in entry:
             v = entry[key]
-            if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
-                raise InputError(f"'{key}': expected a positive integer (pixels), got {_short(v)}", source=source)
+            if not isinstance(v, int) or isinstance(v, bool) or not 0 < v <= MAX_SIDE_PX:
+                raise InputError(f"'{key}': expected a positive integer (pixels) in [1, {MAX_SIDE_PX}], "
+                                 f"got {_short(v)}", source=source)
             size[key] = v
     return CameraInfo(K, float(scale), R, t, size.get("width"), size.get("height"))
 
 
 def read_camera(path: str | Path) -> CameraInfo:
     """Camera of one view from ``CAMERA.json`` (see the module docstring)."""
-    return parse_camera(load_json_strict(path, "camera file", finite_only=False), str(path))
+    return parse_camera(read_json(path, "camera file"), str(path))
 
 
 def read_scene_camera(path: str | Path, view: int) -> CameraInfo:
     """Camera of view ``view`` from a BOP ``scene_camera.json`` (keys are view ids)."""
-    data = load_json_strict(path, "scene camera file", finite_only=False)
+    data = read_json(path, "scene camera file")
     if not isinstance(data, dict) or str(view) not in data:
         views = ", ".join(sorted(data, key=lambda k: int(k) if k.isdigit() else 0)[:10]) if isinstance(data, dict) else ""
         raise InputError(f"no view {view} (expected one of: {views or 'none'})", source=str(path))

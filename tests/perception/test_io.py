@@ -150,3 +150,132 @@ def test_camera_size_must_match_the_images(tmp_path):
     cam = pio.read_camera(_camera(tmp_path / "cam.json", width=640, height=480))
     msg = _error(pio.check_size, cam, np.zeros((4, 5, 3), np.uint8), "cam.json")
     assert "640x480" in msg and "5x4" in msg
+
+
+@pytest.mark.parametrize("entry, expected", [
+    ({"cam_K": [1e-300, 0, 319.5, 0, 1e-300, 239.5, 0, 0, 1]}, "'cam_K' fx: expected a focal length (px) in [1, 1e+06], got 1e-300"),
+    ({"cam_K": [600, 0, 1e308, 0, 600, 239.5, 0, 0, 1]}, "'cam_K' cx: expected a principal point (px) in [0, 16384], got 1e+308"),
+    ({"cam_K": [600, 0, 319.5, 0, 600, -5, 0, 0, 1]}, "'cam_K' cy"),
+    ({"cam_K": [600, 700, 319.5, 0, 600, 239.5, 0, 0, 1]}, "'cam_K' s: expected a skew"),
+    ({"depth_scale": 1e-300}, "'depth_scale': expected a positive number (mm per depth unit) in [0.001, 100], got 1e-300"),
+    ({"depth_scale": 10 ** 400}, "'depth_scale': expected a positive number"),
+    ({"cam_R_w2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_w2c": [0, 0, 8e302]}, "'cam_t_w2c'[2]: expected a translation (mm) in [-100000, 100000], got 8e+302"),
+    ({"cam_R_w2c": [1e300, 0, 0, 0, 1e300, 0, 0, 0, 1e300], "cam_t_w2c": [0, 0, 0]}, "rotation matrix"),
+    ({"cam_R_w2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_w2c": [0, 0, 10 ** 400]}, "'cam_t_w2c': expected finite numbers"),
+    ({"width": 10 ** 9}, "'width': expected a positive integer (pixels) in [1, 16384], got 1000000000"),
+])
+def test_out_of_range_camera_values_name_field_range_and_value(tmp_path, entry, expected):
+    import warnings
+
+    path = _camera(tmp_path / "cam.json", **entry)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning before the error
+        msg = _error(pio.read_camera, path)
+    assert msg.startswith(str(path)) and expected in msg and "\n" not in msg
+
+
+def test_deeply_nested_camera_json(tmp_path):
+    path = tmp_path / "cam.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    assert "too deeply" in _error(pio.read_camera, path)
+
+
+def test_corrupt_png_gives_our_line_only(tmp_path, capfd):
+    good = _png(tmp_path / "good.png", np.random.default_rng(0).integers(0, 60000, (50, 60), dtype=np.uint16))
+    data = good.read_bytes()
+    cut, flipped = tmp_path / "cut.png", tmp_path / "flipped.png"
+    cut.write_bytes(data[:-20])
+    flipped.write_bytes(data[:100] + bytes([data[100] ^ 0xFF]) + data[101:])
+    for path in (cut, flipped):
+        assert "cannot be decoded" in _error(pio.read_depth, path)
+    assert capfd.readouterr().err == ""  # libpng's own "libpng error: ..." line is silenced
+
+
+# -- fuzz: a few hundred generated bad inputs, in-process ------------------------------------------
+_BAD_NUMBERS = [0, -1, 1e-300, 1e308, -1e308, 10 ** 400, float("nan"), float("inf"), "1", None, True, [], {}]
+
+
+def _bad_camera_text(rng, valid: dict) -> str:
+    entry = json.loads(json.dumps(valid))
+    how = rng.integers(9)
+    if how == 0:  # a number of cam_K, cam_R_w2c or cam_t_w2c replaced
+        key = ("cam_K", "cam_R_w2c", "cam_t_w2c")[rng.integers(3)]
+        entry[key][rng.integers(len(entry[key]))] = _BAD_NUMBERS[rng.integers(len(_BAD_NUMBERS))]
+    elif how == 1:  # a whole value replaced
+        key = list(entry)[rng.integers(len(entry))]
+        entry[key] = _BAD_NUMBERS[rng.integers(len(_BAD_NUMBERS))]
+    elif how == 2:  # a key dropped or misspelt
+        key = list(entry)[rng.integers(len(entry))]
+        value = entry.pop(key)
+        if rng.random() < 0.5:
+            entry[key.upper()] = value
+    elif how == 3:  # a list of the wrong length
+        key = ("cam_K", "cam_R_w2c", "cam_t_w2c")[rng.integers(3)]
+        entry[key] = entry[key][: rng.integers(len(entry[key]))]
+    elif how == 4:  # every translation times a huge factor
+        entry["cam_t_w2c"] = [v * 10.0 ** rng.integers(6, 308) for v in entry["cam_t_w2c"]]
+    elif how == 5:  # the focal lengths or the depth scale scaled far off
+        factor = 10.0 ** (int(rng.integers(7, 300)) * (1 if rng.random() < 0.5 else -1))
+        if rng.random() < 0.5:
+            entry["depth_scale"] *= factor
+        else:
+            entry["cam_K"] = [v * factor for v in entry["cam_K"]]
+    text = json.dumps(entry, allow_nan=True)
+    if how == 6:  # cut short
+        return text[: rng.integers(len(text))]
+    if how == 7:  # nested deep
+        depth = int(rng.integers(2_000, 200_000))
+        return "[" * depth + "]" * depth
+    if how == 8:  # random bytes
+        return rng.bytes(int(rng.integers(1, 200))).decode("latin-1")
+    return text
+
+
+def _bad_png_bytes(rng, good: bytes) -> bytes:
+    how = rng.integers(4)
+    if how == 0:
+        return good[: rng.integers(len(good))]
+    if how == 1:
+        data = bytearray(good)
+        for i in rng.integers(8, len(good), int(rng.integers(1, 5))):
+            data[i] ^= int(rng.integers(1, 256))
+        return bytes(data)
+    if how == 2:
+        return good[:16] + struct.pack(">II", *rng.integers(0, 2**32, 2, dtype=np.uint64).tolist()) + good[24:]
+    return pio.PNG_SIGNATURE + rng.bytes(int(rng.integers(0, 300)))
+
+
+def _outcome(fn, *args):
+    try:
+        fn(*args)
+    except InputError as exc:
+        assert "\n" not in str(exc) and str(args[0]) in str(exc), str(exc)
+        return "error"
+    return "read"
+
+
+def test_fuzz_camera_and_image_readers(tmp_path, capfd):
+    import warnings
+
+    rng = np.random.default_rng(27)
+    valid = {"cam_K": K, "depth_scale": 0.1, "cam_R_w2c": [1, 0, 0, 0, -1, 0, 0, 0, -1],
+             "cam_t_w2c": [10.0, -20.0, 900.0], "width": 8, "height": 6}
+    rgb = _png(tmp_path / "rgb.png", rng.integers(0, 255, (6, 8, 3), dtype=np.uint8)).read_bytes()
+    depth = _png(tmp_path / "depth.png", rng.integers(1, 60000, (6, 8), dtype=np.uint16)).read_bytes()
+    outcomes = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for i in range(300):
+            cam = tmp_path / f"cam{i}.json"
+            cam.write_bytes(_bad_camera_text(rng, valid).encode("utf-8", "surrogatepass"))
+            outcomes.append(_outcome(pio.read_camera, cam))
+        for i in range(150):
+            png = tmp_path / f"img{i}.png"
+            if i % 2:
+                png.write_bytes(_bad_png_bytes(rng, rgb))
+                outcomes.append(_outcome(pio.read_rgb, png))
+            else:
+                png.write_bytes(_bad_png_bytes(rng, depth))
+                outcomes.append(_outcome(pio.read_depth, png, (8, 6)))
+    assert outcomes.count("error") >= 0.9 * len(outcomes), outcomes.count("read")
+    assert capfd.readouterr().err == ""
