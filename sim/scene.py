@@ -57,8 +57,11 @@ class CameraRanges:
                 "[near, far] within 0.2–3.0 m", list(self.distance_m))
         require(5 <= self.elevation_deg[0] <= self.elevation_deg[1] <= 90, "elevation_deg",
                 "[low, high] within 5–90 degrees", list(self.elevation_deg))
-        require(self.azimuth_deg[0] <= self.azimuth_deg[1], "azimuth_deg", "[low, high]", list(self.azimuth_deg))
-        require(self.target_jitter_m >= 0, "target_jitter_m", "a non-negative length", self.target_jitter_m)
+        require(-360 <= self.azimuth_deg[0] <= self.azimuth_deg[1] <= 360, "azimuth_deg",
+                "[low, high] within -360–360 degrees", list(self.azimuth_deg))
+        require(-180 <= self.roll_deg[0] <= self.roll_deg[1] <= 180, "roll_deg",
+                "[low, high] within -180–180 degrees", list(self.roll_deg))
+        require(0 <= self.target_jitter_m <= 1, "target_jitter_m", "a length in [0, 1] m", self.target_jitter_m)
 
 
 @dataclass(frozen=True)

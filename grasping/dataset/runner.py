@@ -6,13 +6,19 @@ Layout of an output folder::
     OUT/<split>/<item:06d>/...        one folder per item (a BOP scene for ``tabletop``)
     OUT/<split>/<item:06d>/item_manifest.json   sha256 of every file of the item
 
+A job holds an exclusive lock on ``OUT/.graspchain.lock`` (:func:`graspchain.io.exclusive_lock`)
+from its first check of the folder to its last write, so a second job on the same folder (the
+same spec or another, with or without ``--resume``) stops at once with an error naming the
+holder's pid; the lock file is removed when the job ends.
+
 Workers (processes, or Ray tasks with ``backend="ray"``) make each item's files in memory;
-this process writes each item into ``OUT/<split>/.tmp-<item>-<pid>/`` and renames it into place
-when complete, so after a ``kill -9`` only whole items are visible; ``--resume`` deletes leftover
-temporary folders, re-checks every finished item against its manifest (an item with a missing
-or changed file is made again) and makes the missing ones. Items depend only on the spec and
-their index, so the bytes are the same for any worker count and any interruption history;
-``job.json`` records no worker count and no time.
+this process writes each item into ``OUT/<split>/.tmp-<item>-<pid>/``, fsyncs its files and
+folders, renames it into place and fsyncs the split folder, so after a ``kill -9`` or a power
+cut only whole items are visible. ``--resume`` deletes leftover temporary folders, verifies every
+finished item against its manifest (:func:`item_ok`: exactly the listed files, no symlinks, each
+with its sha256; any other item is removed and made again, counted as ``repaired``) and makes
+the missing ones. Items depend only on the spec and their index, so the bytes are the same for
+any worker count and any interruption history; ``job.json`` records no worker count and no time.
 """
 
 from __future__ import annotations
@@ -30,8 +36,9 @@ from tqdm import tqdm
 import graspchain
 from graspchain.config import to_mapping
 from graspchain.errors import OutputError
-from graspchain.io import TMP_PREFIX, atomic_write_json, dumps_json, ensure_writable_dir, read_json
-from graspchain.modelfile import sha256_bytes
+from graspchain.io import (LOCK_NAME, TMP_PREFIX, atomic_write_json, dumps_json, ensure_writable_dir, exclusive_lock,
+                           fsync_dir, read_json)
+from graspchain.modelfile import sha256_bytes, sha256_file
 
 from grasping.dataset.spec import KINDS
 from grasping.backends import check_backend, imap_unordered
@@ -81,22 +88,44 @@ def make_files(ctx, task) -> dict[str, bytes]:
     return _module(spec).make_item(spec, index, ctx)
 
 
+def _remove(path: Path) -> None:
+    """Delete a file, a symlink (not its target) or a folder tree."""
+    if path.is_symlink() or not path.is_dir():
+        path.unlink()
+    else:
+        shutil.rmtree(path)
+
+
+def _write_synced(path: Path, data: bytes) -> None:
+    with open(path, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
 def write_item(split_dir: Path, index: int, files: dict[str, bytes]) -> None:
-    """Write ``files`` as item ``index`` atomically (temp folder, then rename)."""
+    """Write ``files`` as item ``index`` atomically (temp folder, fsynced, then renamed)."""
     final = split_dir / f"{index:06d}"
     tmp = split_dir / f"{TMP_PREFIX}{index:06d}-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    manifest = {}
-    for rel, data in sorted(files.items()):
-        path = tmp / rel
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(data)
-        manifest[rel] = hashlib.sha256(data).hexdigest()
-    (tmp / MANIFEST).write_text(dumps_json(manifest))
-    if final.exists():  # a broken item being replaced
-        shutil.rmtree(final)
-    os.rename(tmp, final)
+    try:
+        if os.path.lexists(tmp):
+            _remove(tmp)
+        manifest, folders = {}, {tmp}
+        for rel, data in sorted(files.items()):
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            folders.update(p for p in path.parents if p.is_relative_to(tmp))
+            _write_synced(path, data)
+            manifest[rel] = hashlib.sha256(data).hexdigest()
+        _write_synced(tmp / MANIFEST, dumps_json(manifest).encode())
+        for folder in sorted(folders, key=lambda p: len(p.parts), reverse=True):
+            fsync_dir(folder)
+        if os.path.lexists(final):  # a broken item being replaced
+            _remove(final)
+        os.rename(tmp, final)
+        fsync_dir(split_dir)
+    except OSError as exc:
+        raise OutputError(f"cannot write item ({exc.strerror})", source=str(final)) from None
 
 
 # -- driver side -------------------------------------------------------------------------------
@@ -112,40 +141,66 @@ class JobResult:
 
 
 def item_ok(folder: Path) -> bool:
-    """True when ``folder`` holds every file its manifest lists, with matching sizes present."""
-    manifest = folder / MANIFEST
-    if not manifest.is_file():
+    """True when ``folder`` is a folder (not a symlink) holding exactly the files its manifest
+    lists (regular files, no symlinks), each with the listed sha256."""
+    if folder.is_symlink() or not folder.is_dir():
         return False
     try:
-        listed = json.loads(manifest.read_text())
-    except (OSError, json.JSONDecodeError):
+        listed = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
         return False
-    return all((folder / rel).is_file() for rel in listed)
+    if not isinstance(listed, dict) or not all(isinstance(v, str) for v in listed.values()):
+        return False
+    present = set()
+    for root, dirs, names in os.walk(folder):
+        for name in dirs + names:
+            path = Path(root, name)
+            if path.is_symlink() or not (path.is_dir() or path.is_file()):
+                return False
+            if path.is_file():
+                present.add(path.relative_to(folder).as_posix())
+    if present != set(listed) | {MANIFEST}:
+        return False
+    try:
+        return all(sha256_file(folder / rel) == digest for rel, digest in listed.items())
+    except OSError:
+        return False
 
 
 def _check_out_dir(out: Path, spec, resume: bool, spec_path: str) -> dict | None:
-    ensure_writable_dir(out)
     job_file = out / "job.json"
-    if job_file.exists():
+    if os.path.lexists(job_file):
         job = read_json(job_file, "job metadata")
         if not isinstance(job, dict) or job.get("format") != FORMAT:
             raise OutputError("holds a job.json that is not a graspchain dataset; choose another folder",
                               source=str(out))
+        if job.get("format_version") != FORMAT_VERSION:
+            raise OutputError(f"holds a dataset of format_version {_short(job.get('format_version'))} (this "
+                              f"graspchain writes version {FORMAT_VERSION}); choose another folder", source=str(out))
         if job.get("spec_sha256") != spec_hash(spec):
+            name = job["spec"].get("name") if isinstance(job.get("spec"), dict) else None
             raise OutputError(
-                f"holds another job's data (job '{job.get('spec', {}).get('name')}', different spec); "
+                f"holds another job's data (job {_short(name)}, different spec); "
                 f"nothing was changed: choose an empty folder for {spec_path}", source=str(out))
         if not resume:
             raise OutputError("already holds this job's data: pass --resume to continue or verify it",
                               source=str(out))
         return job
-    if any(out.iterdir()):
+    if any(p.name != LOCK_NAME for p in out.iterdir()):
         raise OutputError("is not empty and holds no graspchain job: choose an empty or new folder",
                           source=str(out))
     return None
 
 
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def content_hash(split_dir: Path, n_items: int) -> str:
+    """sha256 over the items' manifests in index order; each manifest holds the sha256 of every
+    file of its item, and every item is verified or freshly written, so this covers the file
+    contents."""
     h = hashlib.sha256()
     for i in range(n_items):
         h.update(f"{i:06d}\n".encode())
@@ -161,34 +216,38 @@ def run_job(spec, out: str | Path, *, spec_path: str = "job spec", workers: int 
     t0 = time.perf_counter()
     out = Path(out)
     check_backend(backend, workers, address)
-    _check_out_dir(out, spec, resume, spec_path)
-    meta = {"format": FORMAT, "format_version": FORMAT_VERSION, "kind": spec.kind, "spec": to_mapping(spec),
-            "spec_sha256": spec_hash(spec), "items": spec.items, "packages": package_versions(),
-            "status": "running"}
-    atomic_write_json(out / "job.json", meta)
-    split_dir = out / getattr(spec, "split", "items")
-    split_dir.mkdir(exist_ok=True)
-    for leftover in split_dir.glob(f"{TMP_PREFIX}*"):
-        shutil.rmtree(leftover, ignore_errors=True)
-    pending, reused, repaired = [], 0, 0
-    for i in range(spec.items):
-        folder = split_dir / f"{i:06d}"
-        if folder.is_dir() and item_ok(folder):
-            reused += 1
-        else:
-            repaired += folder.exists()
-            pending.append(i)
-    bar = tqdm(total=spec.items, initial=reused, desc=f"{spec.kind} {spec.name}", unit="item",
-               disable=not progress)
-    try:
-        tasks = [(spec, i) for i in pending]
-        for (_, index), files in imap_unordered(make_files, tasks, workers=workers, backend=backend,
-                                                address=address, init=make_context, init_args=(spec,)):
-            write_item(split_dir, index, files)
-            bar.update(1)
-    finally:
-        bar.close()
-    digest = content_hash(split_dir, spec.items)
-    meta.update(status="complete", content_sha256=digest)
-    atomic_write_json(out / "job.json", meta)
+    ensure_writable_dir(out)
+    with exclusive_lock(out / LOCK_NAME, out, "output folder"):
+        _check_out_dir(out, spec, resume, spec_path)
+        meta = {"format": FORMAT, "format_version": FORMAT_VERSION, "kind": spec.kind, "spec": to_mapping(spec),
+                "spec_sha256": spec_hash(spec), "items": spec.items, "packages": package_versions(),
+                "status": "running"}
+        atomic_write_json(out / "job.json", meta)
+        split_dir = out / getattr(spec, "split", "items")
+        if split_dir.is_symlink() or (split_dir.exists() and not split_dir.is_dir()):
+            raise OutputError("expected a folder of items here (not a file or a symlink)", source=str(split_dir))
+        split_dir.mkdir(exist_ok=True)
+        for leftover in split_dir.glob(f"{TMP_PREFIX}*"):
+            _remove(leftover)
+        pending, reused, repaired = [], 0, 0
+        for i in range(spec.items):
+            folder = split_dir / f"{i:06d}"
+            if item_ok(folder):
+                reused += 1
+            else:
+                repaired += os.path.lexists(folder)
+                pending.append(i)
+        bar = tqdm(total=spec.items, initial=reused, desc=f"{spec.kind} {spec.name}", unit="item",
+                   disable=not progress)
+        try:
+            tasks = [(spec, i) for i in pending]
+            for (_, index), files in imap_unordered(make_files, tasks, workers=workers, backend=backend,
+                                                    address=address, init=make_context, init_args=(spec,)):
+                write_item(split_dir, index, files)
+                bar.update(1)
+        finally:
+            bar.close()
+        digest = content_hash(split_dir, spec.items)
+        meta.update(status="complete", content_sha256=digest)
+        atomic_write_json(out / "job.json", meta)
     return JobResult(out, spec.items, len(pending), reused, repaired, digest, time.perf_counter() - t0)

@@ -38,6 +38,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from graspchain.config import require
+from graspchain.errors import InputError
 from graspchain.io import dumps_json
 from grasping.stability.trial import StiffnessSchedule, minimal_stable_stiffness, record_trial
 from sim.hands.impedance import Preshape
@@ -85,7 +86,10 @@ class TactileJob:
         require(0 <= self.seed < 2**63, "seed", "a non-negative integer", self.seed)
         require(len(self.objects) > 0, "objects", "a non-empty list of object presets", self.objects)
         for name in self.objects:
-            spec = get(name)
+            try:
+                spec = get(name)
+            except InputError:  # an unknown preset: reported as this field's value
+                spec = None
             require(len(getattr(spec, "seed_weights_kg", ())) > 0, "objects",
                     "presets with seed_weights_kg (cola-can, food-box, box, cup)", name)
         require(len(self.weight_indices) > 0 and all(0 <= w < 5 for w in self.weight_indices), "weight_indices",

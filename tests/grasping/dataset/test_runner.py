@@ -1,5 +1,6 @@
 import filecmp
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -8,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from graspchain.errors import OutputError
+from graspchain.errors import InputError, OutputError
 from grasping.dataset.runner import item_ok, run_job
 from grasping.dataset.spec import load_job
 
@@ -86,3 +87,96 @@ def test_refuses_to_overwrite(reference, tmp_path):
     with pytest.raises(OutputError, match="not empty"):
         run_job(load_job(SPEC), stranger, progress=False)
     assert _tree(ref) == before and (stranger / "notes.txt").read_text() == "mine"
+
+
+def test_a_second_job_on_the_folder_exits_2_naming_the_holder(tmp_path):
+    spec = tmp_path / "long.toml"
+    spec.write_text(SPEC.read_text().replace("scenes = 4", "scenes = 500"))
+    out = tmp_path / "ds"
+    cmd = [sys.executable, "-m", "grasping.cli.main", "dataset", "generate", str(spec), "--out", str(out),
+           "--no-progress"]
+    first = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and not (out / "job.json").exists():
+            time.sleep(0.02)
+        second = subprocess.run(cmd + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert first.poll() is None  # the first job is still running
+    finally:
+        first.kill()
+        first.wait()
+    lines = second.stderr.strip().splitlines()
+    assert second.returncode == 2 and len(lines) == 1 and "Traceback" not in second.stderr, second.stderr
+    assert f"pid {first.pid}" in lines[0] and str(out) in lines[0]
+
+
+def _tamper_truncate_png(split):
+    png = split / "000001" / "rgb" / "000000.png"
+    png.write_bytes(png.read_bytes()[:100])
+
+
+def _tamper_overwrite_gt(split):
+    (split / "000002" / "scene_gt.json").write_text("{}")
+
+
+def _tamper_extra_file(split):
+    (split / "000000" / "notes.txt").write_text("mine")
+
+
+def _tamper_symlinked_item(split):
+    elsewhere = split.parent / "elsewhere"
+    shutil.copytree(split / "000003", elsewhere)
+    shutil.rmtree(split / "000003")
+    (split / "000003").symlink_to(elsewhere)
+
+
+def _tamper_file_as_item(split):
+    shutil.rmtree(split / "000001")
+    (split / "000001").write_text("not a folder")
+
+
+def _tamper_manifest(split):
+    (split / "000002" / "item_manifest.json").write_text("[" * 100_000)
+
+
+@pytest.mark.parametrize("tamper", [_tamper_truncate_png, _tamper_overwrite_gt, _tamper_extra_file,
+                                    _tamper_symlinked_item, _tamper_file_as_item, _tamper_manifest])
+def test_resume_verifies_file_contents_and_remakes_what_differs(reference, tmp_path, tamper):
+    ref, ref_result = reference
+    out = tmp_path / "ds"
+    shutil.copytree(ref, out)
+    tamper(out / "train")
+    result = run_job(load_job(SPEC), out, resume=True, progress=False)
+    assert result.repaired == 1 and result.made == 1 and result.reused == 3
+    assert result.content_sha256 == ref_result.content_sha256
+    assert _tree(out / "train") == _tree(ref / "train") and not (out / "train" / "000003").is_symlink()
+    assert (out / "job.json").read_bytes() == (ref / "job.json").read_bytes()
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('{"format": "graspchain-dataset", "format_version": 1, "spec": "x", "spec_sha256": "0"}', "another job's"),
+    ('{"format": "graspchain-dataset", "format_version": 7}', "format_version 7"),
+    ('["graspchain-dataset"]', "not a graspchain dataset"),
+    ("[" * 100_000, "too deeply"),
+])
+def test_a_hand_edited_job_json_is_one_error(tmp_path, text, needle):
+    out = tmp_path / "ds"
+    out.mkdir()
+    (out / "job.json").write_text(text)
+    with pytest.raises(InputError, match=needle) as info:
+        run_job(load_job(SPEC), out, resume=True, progress=False)
+    assert "\n" not in str(info.value) and (out / "job.json").read_text() == text
+    assert sorted(p.name for p in out.iterdir()) == ["job.json"]  # the lock file is gone too
+
+
+def test_items_are_fsynced_before_the_rename(tmp_path, monkeypatch):
+    synced, renamed = [], []
+    real_fsync, real_rename = os.fsync, os.rename
+    monkeypatch.setattr(os, "fsync", lambda fd: (synced.append(os.readlink(f"/proc/self/fd/{fd}")), real_fsync(fd)))
+    monkeypatch.setattr(os, "rename", lambda a, b: (renamed.append(str(a)), real_rename(a, b)))
+    from grasping.dataset.runner import write_item
+
+    write_item(tmp_path, 5, {"rgb/000000.png": b"png", "scene_gt.json": b"{}"})
+    tmp = renamed[0]
+    assert {f"{tmp}/rgb/000000.png", f"{tmp}/scene_gt.json", f"{tmp}/item_manifest.json", f"{tmp}/rgb", tmp} <= set(synced)
+    assert synced[-1] == str(tmp_path) and item_ok(tmp_path / "000005")

@@ -23,6 +23,10 @@ def test_shipped_specs_load(name):
     ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\ndistance_m = [1.0]\n', "camera.distance_m"),
     ('kind = "tabletop"\nname = "x"\nscenes = 3\n[scene]\nobjects = [{name = "bottle-z"}]\n', "scene.objects[0].name"),
     ('kind = "tabletop"\nname = "x"\nscenes = 3\nscenez = 1\n', "scenez"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\nazimuth_deg = [-inf, inf]\n', "camera.azimuth_deg[0]"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\nazimuth_deg = [-1e299, 1e299]\n', "camera.azimuth_deg"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\nroll_deg = [0, 720]\n', "camera.roll_deg"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[scene]\nsettle_s = nan\n', "scene.settle_s"),
 ])
 def test_bad_fields_are_named(tmp_path, text, field):
     path = tmp_path / "job.toml"

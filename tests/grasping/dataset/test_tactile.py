@@ -32,6 +32,9 @@ def test_bad_fields_name_the_file(tmp_path):
     bad.write_text('kind = "tactile"\nname = "x"\nobjects = ["bottle-a"]\n')
     with pytest.raises(FieldError, match="bad.toml.*objects"):
         load_job(bad)
+    bad.write_text('kind = "tactile"\nname = "x"\nobjects = ["no-such-object"]\n')
+    with pytest.raises(FieldError, match="bad.toml: field 'objects': .*got 'no-such-object'"):
+        load_job(bad)
     with pytest.raises(FieldError, match="weight_indices"):
         TactileJob(kind="tactile", name="x", weight_indices=(7,))
 
