@@ -1,15 +1,18 @@
-"""Helpers shared by the command modules: JSON output and dataclass-built options."""
+"""Helpers shared by the command modules: JSON output, dataclass-built options, log locks."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import sys
 import typing
-from typing import Any
+from pathlib import Path
+from typing import Any, Iterator
 
 from graspchain.config import from_mapping
+from graspchain.io import ensure_writable_dir, exclusive_lock
 
 
 def emit_json(obj: Any) -> None:
@@ -58,3 +61,13 @@ def config_from_args(cls: type, args: argparse.Namespace, prefix: str = "", base
         if value is not None:
             data[field.name] = value
     return from_mapping(cls, data, source="command line")
+
+
+@contextlib.contextmanager
+def log_lock(log: str | Path) -> Iterator[None]:
+    """Hold the exclusive lock of a resumable trial log (``LOG.lock`` next to it) for the block,
+    so that two runs never append to (or ``--resume``) one log at once."""
+    log = Path(log)
+    ensure_writable_dir(log.parent)
+    with exclusive_lock(log.with_name(log.name + ".lock"), log, "log (--log)"):
+        yield

@@ -11,6 +11,7 @@ default 0), ``DIR/rgb/NNNNNN.png`` and ``DIR/depth/NNNNNN.png``. The JSON contra
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 
@@ -59,20 +60,32 @@ def _paths(args: argparse.Namespace) -> tuple[Path, Path, Path, int | None]:
     return Path(args.rgb), Path(args.depth), Path(args.camera), None
 
 
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse unusable ``--out``/``--overlay`` names before any work."""
+    from graspchain.errors import OutputError
+
+    for flag, target in (("--out", args.out), ("--overlay", args.overlay)):
+        if target and Path(target).is_dir():
+            raise OutputError(f"{flag}: expected a file name, got a folder", source=target)
+    if args.overlay and Path(args.overlay).suffix.lower() != ".png":
+        raise OutputError(f"--overlay: expected a file name ending in .png, got {Path(args.overlay).suffix or 'none'}",
+                          source=args.overlay)
+    if args.out and args.overlay and os.path.realpath(args.out) == os.path.realpath(args.overlay):
+        raise OutputError("--overlay: expected a file other than --out", source=args.overlay)
+
+
 def _infer(args: argparse.Namespace) -> int:
     import cv2
 
     from graspchain.errors import InputError, OutputError
-    from graspchain.io import atomic_write_bytes, atomic_write_json
+    from graspchain.io import atomic_write_files, dumps_json
     from grasping.cli.common import emit_json
     from perception import io as pio
     from perception.overlay import draw
     from perception.pipeline import analyse
 
     rgb_path, depth_path, cam_path, view = _paths(args)
-    for flag, target in (("--out", args.out), ("--overlay", args.overlay)):
-        if target and Path(target).is_dir():
-            raise OutputError(f"{flag}: expected a file name, got a folder", source=target)
+    _check_outputs(args)
     rgb = pio.read_rgb(rgb_path)
     depth = pio.read_depth(depth_path, (rgb.shape[1], rgb.shape[0]))
     camera = pio.read_camera(cam_path) if view is None else pio.read_scene_camera(cam_path, view)
@@ -88,13 +101,14 @@ def _infer(args: argparse.Namespace) -> int:
         back = pio.read_gray(args.sheet_back_image, "sheet back image", (256, 192)) if args.sheet_back_image else None
         add_plans(result, global_model=args.global_model or GLOBAL_BO, stability_model=args.stability_model,
                   sheet_back_image=back)
-    try:
-        if args.out:
-            atomic_write_json(args.out, result)
-        if args.overlay:
-            ok, buf = cv2.imencode(".png", cv2.cvtColor(draw(rgb, analysis), cv2.COLOR_RGB2BGR))
-            atomic_write_bytes(args.overlay, buf.tobytes())
-    except OSError as exc:
-        raise OutputError(f"cannot write output ({exc.strerror})", source=exc.filename or args.out) from None
+    outputs = {}
+    if args.out:
+        outputs[args.out] = dumps_json(result).encode()
+    if args.overlay:
+        ok, buf = cv2.imencode(".png", cv2.cvtColor(draw(rgb, analysis), cv2.COLOR_RGB2BGR))
+        if not ok:  # pragma: no cover - encoding an in-memory uint8 image does not fail
+            raise OutputError("cannot encode the overlay PNG", source=args.overlay)
+        outputs[args.overlay] = buf.tobytes()
+    atomic_write_files(outputs)  # both or neither
     emit_json(result)
     return 0

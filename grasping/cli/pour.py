@@ -10,7 +10,7 @@ from graspchain.paths import TRAINED_DIR
 import argparse
 from pathlib import Path
 
-from grasping.cli.common import add_backend_options
+from grasping.cli.common import add_backend_options, log_lock
 
 DEFAULT_MODEL = str(TRAINED_DIR / "global-bo.npz")
 RUNS = Path("runs/pour")
@@ -100,8 +100,10 @@ def _check_workers(args) -> None:
 def _train_bo(args) -> int:
     from grasping.pour.jobs import train_bo
 
-    rep = train_bo(args.bottle, args.log or _bo_log(args.bottle, args.seed), seed=args.seed, resume=args.resume,
-                   acquisition=args.acquisition, initial_design=args.initial_design)
+    log = args.log or _bo_log(args.bottle, args.seed)
+    with log_lock(log):
+        rep = train_bo(args.bottle, log, seed=args.seed, resume=args.resume, acquisition=args.acquisition,
+                       initial_design=args.initial_design)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful trials, first at "
                             f"{rep['first_success_trial']}; predicted optimum {rep['predicted_optimum']} "
                             f"(P {rep['predicted_penalty']:.0f}); log {rep['log']}")
@@ -143,7 +145,8 @@ def _finetune(args) -> int:
     if args.trials < 1:
         raise InputError(f"--trials: expected a positive integer, got {args.trials}")
     log = args.log or str(RUNS / f"finetune-{args.bottle}-s{args.seed}.jsonl")
-    rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume)
+    with log_lock(log):
+        rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful; theta before "
                             f"{rep['before']['theta']}, after {rep['predicted_optimum']}; log {rep['log']}")
 
@@ -168,6 +171,7 @@ def _eval_grid(args) -> int:
 
     _check_workers(args)
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
-    rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
-                      backend=args.backend, address=args.address)
+    with log_lock(log):
+        rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
+                          backend=args.backend, address=args.address)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")

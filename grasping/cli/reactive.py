@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from grasping.cli.common import add_backend_options, add_json_flag, emit_json
+from grasping.cli.common import add_backend_options, add_json_flag, emit_json, log_lock
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 
@@ -54,17 +54,18 @@ def _train(args: argparse.Namespace) -> int:
         raise InputError(f"--iterations: expected a positive number, got {args.iterations}")
     log = Path(args.log) if args.log else trained_path(args.object).with_suffix(".jsonl")
     out = Path(args.out) if args.out else trained_path(args.object)
-    done = 0
-    if args.resume and log.exists():
-        try:
-            done = len(read_training(log)["J"])
-        except InputError:  # no iteration yet, or not this training: train() says which
-            done = 0
-    bar = _progress(args.iterations, f"train {args.object}")
-    bar.update(min(done, args.iterations))
-    summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume,
-                    on_iteration=lambda r: (bar.update(1), bar.set_postfix(J=f"{r['J']:.1f}", out=r["outcome"])))
-    bar.close()
+    with log_lock(log):
+        done = 0
+        if args.resume and log.exists():
+            try:
+                done = len(read_training(log)["J"])
+            except InputError:  # no iteration yet, or not this training: train() says which
+                done = 0
+        bar = _progress(args.iterations, f"train {args.object}")
+        bar.update(min(done, args.iterations))
+        summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume,
+                        on_iteration=lambda r: (bar.update(1), bar.set_postfix(J=f"{r['J']:.1f}", out=r["outcome"])))
+        bar.close()
     save_gains(out, summary["g_opt"], meta={"object": args.object, "seed": args.seed,
                                             "iterations": summary["iterations"], "J_opt": summary["J_opt"],
                                             "best_iteration": summary["best_iteration"], "log": log.name,

@@ -190,3 +190,55 @@ def test_unwritable_outputs(tmp_path, capsys):
     code, out, err = run(["demo", "--out", blocker], capsys)
     assert_one_line_error(code, out, err, str(blocker))
     assert blocker.read_text() == "x"
+
+
+# -- infer outputs: both or neither, links followed, names checked up front -----------------------------
+def _infer_argv(rgbd, *extra):
+    return ["infer", "--rgb", rgbd / "rgb.png", "--depth", rgbd / "depth.png", "--camera", rgbd / "camera.json",
+            "--no-plans", *extra]
+
+
+def test_infer_refuses_an_unknown_overlay_extension_up_front(tmp_path, rgbd, capsys):
+    code, out, err = run(_infer_argv(rgbd, "--out", tmp_path / "r.json", "--overlay", tmp_path / "o.jpg"), capsys)
+    assert_one_line_error(code, out, err, "o.jpg", ".png")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_infer_writes_out_and_overlay_both_or_neither(tmp_path, rgbd, capsys):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("a file")
+    code, out, err = run(_infer_argv(rgbd, "--out", tmp_path / "r.json", "--overlay", blocker / "o.png"), capsys)
+    assert_one_line_error(code, out, err, str(blocker / "o.png"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["blocker"]
+    target = tmp_path / "real.json"
+    (tmp_path / "link.json").symlink_to(target)
+    code, out, err = run(_infer_argv(rgbd, "--out", tmp_path / "link.json", "--overlay", tmp_path / "o.png"), capsys)
+    assert code == 0, err
+    assert (tmp_path / "link.json").is_symlink() and json.loads(target.read_text()) == json.loads(out)
+    assert (tmp_path / "o.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_infer_hostile_inputs_in_real_processes(tmp_path, rgbd):
+    import subprocess
+    import sys
+
+    cam = json.loads((rgbd / "camera.json").read_text())
+    cases = []
+    for name, edit in (("'cam_K' fx", {"cam_K": [1e-300, 0, 319.5, 0, 1e-300, 239.5, 0, 0, 1]}),
+                       ("'cam_t_w2c'[0]", {"cam_t_w2c": [v * 1e300 for v in cam["cam_t_w2c"]]}),
+                       ("'depth_scale'", {"depth_scale": 1e-300})):
+        path = tmp_path / f"{len(cases)}.json"
+        path.write_text(json.dumps({**cam, **edit}))
+        cases.append((["--camera", path, "--depth", rgbd / "depth.png"], name))
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000)
+    cases.append((["--camera", deep, "--depth", rgbd / "depth.png"], "too deeply"))
+    cut = tmp_path / "cut.png"
+    cut.write_bytes((rgbd / "depth.png").read_bytes()[:-20])
+    cases.append((["--camera", rgbd / "camera.json", "--depth", cut], "cannot be decoded"))
+    for args, needle in cases:
+        proc = subprocess.run([sys.executable, "-m", "grasping.cli.main", "infer", "--rgb", str(rgbd / "rgb.png"),
+                               "--no-plans", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+        assert needle in lines[0] and proc.stdout == ""
