@@ -25,6 +25,7 @@ from torch import nn
 
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_state_dict, save_state_dict
+from learning.checks import as_matrix
 
 CONV_KIND = "conv-autoencoder"
 DENSE_KIND = "dense-autoencoder"
@@ -264,12 +265,7 @@ class DenseAutoencoder:
                 "hidden": [int(h) for h in self.hidden]}
 
     def _vectors(self, X) -> np.ndarray:
-        arr = np.asarray(X, dtype=np.float64)
-        if arr.ndim != 2 or arr.shape[1] != self.input_dim or arr.shape[0] == 0:
-            raise InputError(f"DenseAutoencoder: expected an array of shape (n, {self.input_dim}), got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise InputError("DenseAutoencoder: inputs hold NaN or infinite values")
-        return arr
+        return as_matrix(X, "DenseAutoencoder X", self.input_dim)
 
     def _standardised(self, X) -> torch.Tensor:
         net = self._check_fitted()

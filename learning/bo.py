@@ -27,7 +27,8 @@ import numpy as np
 from graspchain.errors import InputError
 from learning.acquisition import check_acquisition, maximize_acquisition
 from learning.domain import DiscreteDomain
-from learning.gp import GaussianProcess, as_matrix
+from learning.checks import as_matrix
+from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior, prior_on_domain
 from learning.kernels import check_kernel
 from learning.threads import resolve_jobs
@@ -242,7 +243,7 @@ class BayesianOptimizer:
 
     def predict(self, X) -> tuple[np.ndarray, np.ndarray]:
         """Surrogate mean and std ``(m,)`` at ``X`` ``(m, d)``, prior mean included."""
-        X = as_matrix(X, self._domain.ndim, "BayesianOptimizer.predict X")
+        X = as_matrix(X, "BayesianOptimizer.predict X", self._domain.ndim, min_rows=0)
         return self.fit().predict(X, return_std=True)
 
     # ------------------------------------------------------------------ ask / tell

@@ -26,7 +26,8 @@ import numpy as np
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
 from learning.domain import DiscreteDomain
-from learning.gp import GaussianProcess, as_matrix
+from learning.checks import as_matrix
+from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior
 from learning.kernels import check_kernel
 
@@ -77,7 +78,7 @@ class GlobalModel:
     def fit(self, theta, penalty, radius) -> "GlobalModel":
         """Fit on pooled samples: ``theta`` ``(n, d)``, ``penalty`` ``(n,)``, ``radius`` ``(n,)`` (m)."""
         domain = self._check_domain()
-        theta = as_matrix(theta, domain.ndim, "GlobalModel.fit theta")
+        theta = as_matrix(theta, "GlobalModel.fit theta", domain.ndim, min_rows=0)
         n = theta.shape[0]
         penalty = np.asarray(penalty, dtype=float)
         radius = np.asarray(radius, dtype=float)
@@ -107,7 +108,7 @@ class GlobalModel:
                 theta, penalty, radius = run
             except (TypeError, ValueError):
                 raise InputError(f"GlobalModel.fit_runs: run {i}: expected (theta, penalty, radius)") from None
-            theta = as_matrix(theta, None, f"GlobalModel.fit_runs run {i} theta")
+            theta = as_matrix(theta, f"GlobalModel.fit_runs run {i} theta", min_rows=0)
             thetas.append(theta)
             penalties.append(np.asarray(penalty, dtype=float).ravel())
             radii.append(np.full(theta.shape[0], float(radius)))
@@ -132,7 +133,7 @@ class GlobalModel:
     def predict(self, theta, radius) -> tuple[np.ndarray, np.ndarray]:
         """Predicted penalty mean and std ``(n,)`` at ``theta`` ``(n, d)`` for one radius (m)."""
         self._check_fitted()
-        theta = as_matrix(theta, self.theta_domain.ndim, "GlobalModel.predict theta")
+        theta = as_matrix(theta, "GlobalModel.predict theta", self.theta_domain.ndim, min_rows=0)
         X = np.column_stack([theta, np.full(theta.shape[0], self._radius(radius))])
         return self.gp_.predict(X, return_std=True)
 

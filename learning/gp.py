@@ -32,6 +32,7 @@ from scipy.linalg import blas, lapack
 from scipy.optimize import minimize
 
 from graspchain.errors import InputError
+from learning.checks import as_matrix
 from learning.kernels import check_kernel, correlation, correlation_grad, scaled_sqdist
 from learning.threads import single_threaded_blas
 
@@ -48,22 +49,6 @@ SIGNAL_PRIOR = (0.0, 1.0)
 """(mean, std) of the normal prior on ``log s`` (standardised output units)."""
 NOISE_PRIOR = (float(np.log(0.02)), 2.0)
 """(mean, std) of the normal prior on ``log noise`` (standardised output units)."""
-
-
-def as_matrix(X: object, n_features: int | None, what: str) -> np.ndarray:
-    """``X`` as a finite float64 ``(n, n_features)`` array, or :class:`InputError`."""
-    try:
-        arr = np.asarray(X, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{what}: expected a 2-D array of numbers, got {type(X).__name__}") from None
-    if arr.ndim != 2:
-        raise InputError(f"{what}: expected a 2-D array of shape (n, {n_features or 'd'}), "
-                         f"got shape {arr.shape}")
-    if n_features is not None and arr.shape[1] != n_features:
-        raise InputError(f"{what}: expected {n_features} columns (features), got {arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{what}: expected finite values, got NaN or inf")
-    return arr
 
 
 def _positive_vector(value: object, d: int, what: str) -> np.ndarray:
@@ -139,7 +124,7 @@ class GaussianProcess:
     def fit(self, X, y) -> "GaussianProcess":
         """Fit on inputs ``X`` ``(n, d)`` and outputs ``y`` ``(n,)``; returns ``self``."""
         kernel = check_kernel(self.kernel)
-        X = as_matrix(X, None, "GaussianProcess.fit X")
+        X = as_matrix(X, "GaussianProcess.fit X", min_rows=0)
         n, d = X.shape
         if n == 0:
             raise InputError("GaussianProcess.fit: expected at least 1 training point, got 0")
@@ -394,7 +379,7 @@ class GaussianProcess:
         including the prior mean; with ``return_std`` also its standard deviation ``(m,)``
         (without the observation noise)."""
         self._check_fitted()
-        X = as_matrix(X, self.n_features_in_, "GaussianProcess.predict X")
+        X = as_matrix(X, "GaussianProcess.predict X", self.n_features_in_, min_rows=0)
         m = X.shape[0]
         mean = np.empty(m)
         std = np.empty(m) if return_std else None

@@ -23,24 +23,11 @@ from sklearn.model_selection import KFold
 
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
+from learning.checks import as_matrix
 
 KIND = "grnn"
 VERSION = 1
 _CHUNK_ELEMENTS = 4_000_000  # rows x training points per distance block (~32 MB of float64)
-
-
-def _as_matrix(X, name: str, n_features: int | None = None) -> np.ndarray:
-    arr = np.asarray(X, dtype=float)
-    if arr.ndim == 1 and n_features is not None and arr.size == n_features:
-        arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[0] == 0:
-        raise InputError(f"GRNN: {name} must be a non-empty 2-D array (n_samples, n_features), "
-                         f"got shape {arr.shape}")
-    if n_features is not None and arr.shape[1] != n_features:
-        raise InputError(f"GRNN: {name} must have {n_features} features (as in fit), got {arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"GRNN: {name} holds NaN or infinite values")
-    return arr
 
 
 def _check_epsilon(epsilon) -> float:
@@ -66,7 +53,7 @@ class GRNN(RegressorMixin, BaseEstimator):
     def fit(self, X, y) -> "GRNN":
         """Store the training set. ``X``: (n, d) features; ``y``: (n,) or (n, k) targets."""
         _check_epsilon(self.epsilon)
-        X = _as_matrix(X, "X")
+        X = as_matrix(X, "GRNN.fit X")
         y_arr = np.asarray(y, dtype=float)
         if y_arr.ndim not in (1, 2) or y_arr.shape[0] != X.shape[0]:
             raise InputError(f"GRNN: y must have shape ({X.shape[0]},) or ({X.shape[0]}, k) to match X, "
@@ -85,7 +72,7 @@ class GRNN(RegressorMixin, BaseEstimator):
     def weights(self, X) -> np.ndarray:
         """Normalised kernel weights of eq. (3): (m, n), each row sums to 1."""
         self._check_fitted()
-        X = _as_matrix(X, "X", self.n_features_in_)
+        X = as_matrix(X, "GRNN.weights X", self.n_features_in_)
         eps = _check_epsilon(self.epsilon)
         n = self.X_.shape[0]
         rows = max(1, _CHUNK_ELEMENTS // n)
@@ -101,7 +88,7 @@ class GRNN(RegressorMixin, BaseEstimator):
     def predict(self, X) -> np.ndarray:
         """Eq. (3) at the queries ``X`` (m, d): (m,) for 1-D targets, (m, k) for 2-D targets."""
         self._check_fitted()
-        X = _as_matrix(X, "X", self.n_features_in_)
+        X = as_matrix(X, "GRNN.predict X", self.n_features_in_)
         n = self.X_.shape[0]
         rows = max(1, _CHUNK_ELEMENTS // n)
         parts = [self.weights(X[s:s + rows]) @ self.y_ for s in range(0, X.shape[0], rows)]
@@ -145,7 +132,7 @@ def select_epsilon(X, y, grid: Sequence[float], n_folds: int = 5,
     ``(best_epsilon, mse)`` where ``mse[j]`` is the mean squared validation error (averaged over
     folds and target columns) of ``grid[j]``. Ties go to the larger epsilon (the smoother model).
     """
-    X = _as_matrix(X, "X")
+    X = as_matrix(X, "select_epsilon X")
     y = np.asarray(y, dtype=float)
     if y.shape[:1] != (X.shape[0],):
         raise InputError(f"select_epsilon: y must have {X.shape[0]} rows to match X, got shape {y.shape}")

@@ -14,6 +14,7 @@ from scipy.optimize import minimize
 from scipy.special import log_softmax
 
 from graspchain.errors import InputError, ModelFileError
+from learning.checks import as_matrix
 
 
 class SoftmaxClassifier:
@@ -42,12 +43,11 @@ class SoftmaxClassifier:
     def fit(self, X, labels) -> "SoftmaxClassifier":
         """``X``: (n, d) features; ``labels``: (n,) integers in ``[0, n_classes)``."""
         self._validate()
-        X = np.asarray(X, dtype=float)
+        X = as_matrix(X, "SoftmaxClassifier.fit X")
         y = np.asarray(labels)
-        if X.ndim != 2 or X.shape[0] == 0 or y.shape != (X.shape[0],):
-            raise InputError(f"SoftmaxClassifier: expected X (n, d) and labels (n,), got {X.shape} and {y.shape}")
-        if not np.all(np.isfinite(X)):
-            raise InputError("SoftmaxClassifier: X holds NaN or infinite values")
+        if y.shape != (X.shape[0],):
+            raise InputError(f"SoftmaxClassifier.fit: expected labels of shape ({X.shape[0]},) to match X, "
+                             f"got {y.shape}")
         if not np.issubdtype(y.dtype, np.integer) or y.min() < 0 or y.max() >= self.n_classes:
             raise InputError(f"SoftmaxClassifier: labels must be integers in [0, {self.n_classes}), got {np.unique(y)!r}")
         n, d = X.shape
@@ -84,9 +84,7 @@ class SoftmaxClassifier:
         """(m, d) -> (m, n_classes) probabilities (rows sum to 1; unseen classes are 0)."""
         if not hasattr(self, "coef_"):
             raise InputError("SoftmaxClassifier: call fit() first")
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
-            raise InputError(f"SoftmaxClassifier: expected X of shape (m, {self.n_features_in_}), got {X.shape}")
+        X = as_matrix(X, "SoftmaxClassifier.predict_proba X", self.n_features_in_)
         logits = X @ self.coef_.T + self.intercept_
         logits = np.where(self.classes_seen_, logits, -np.inf)
         return np.exp(log_softmax(logits, axis=1))

@@ -28,13 +28,14 @@ import numpy as np
 
 from graspchain.errors import InputError
 from learning.domain import DiscreteDomain
-from learning.gp import GaussianProcess, as_matrix
+from learning.checks import as_matrix
+from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior
 
 
 def residuals(X, y, prior_mean) -> np.ndarray:
     """Eq. 3: ``dP_i = y_i - prior_mean(X_i)`` for ``X`` ``(n, d)``, ``y`` ``(n,)``; ``(n,)``."""
-    X = as_matrix(X, None, "residuals X")
+    X = as_matrix(X, "residuals X", min_rows=0)
     y = np.asarray(y, dtype=float)
     if y.shape != (X.shape[0],):
         raise InputError(f"residuals: expected y of shape ({X.shape[0]},), got {y.shape}")

@@ -95,7 +95,7 @@ def test_dense_autoencoder_fee_shapes_training_and_round_trip(tmp_path):
     loaded = DenseAutoencoder.load(tmp_path / "fee")
     assert loaded.arch() == {"input_dim": 54, "code_dim": 40, "hidden": [48]}
     np.testing.assert_array_equal(loaded.encode(X), codes)
-    with pytest.raises(InputError, match=r"\(n, 54\)"):
+    with pytest.raises(InputError, match="54 columns"):
         loaded.encode(np.zeros((2, 50)))
     with pytest.raises(ModelFileError, match="not found"):
         DenseAutoencoder.load(tmp_path / "missing")

@@ -61,7 +61,7 @@ def test_sklearn_contract_and_input_checks():
     with pytest.raises(InputError, match="fit"):
         model.predict(np.zeros((1, 2)))
     model.fit(np.zeros((3, 2)), np.arange(3.0))
-    with pytest.raises(InputError, match="2 features"):
+    with pytest.raises(InputError, match="2 columns"):
         model.predict(np.zeros((1, 3)))
     with pytest.raises(InputError, match="match X"):
         GRNN().fit(np.zeros((3, 2)), np.zeros(4))
