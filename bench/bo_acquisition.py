@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from learning.acquisition import maximize_acquisition, mean_threshold  # noqa: E402
-from learning.bo import BayesianOptimizer, hey5_domain  # noqa: E402
+from grasping.pour.domain import hey5_domain  # noqa: E402
+from learning.bo import BayesianOptimizer  # noqa: E402
 from learning.gridpost import DomainPosterior  # noqa: E402
 from learning.threads import default_jobs  # noqa: E402
 

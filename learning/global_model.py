@@ -47,7 +47,7 @@ class GlobalModel:
     """GP surrogate of the penalty over ``(theta, radius)``.
 
     Args:
-        theta_domain: the grid of grasp parameters (e.g. :func:`learning.bo.hey5_domain`).
+        theta_domain: the grid of grasp parameters (e.g. :func:`grasping.pour.domain.hey5_domain`).
         kernel: ``"matern52"`` (the seed's choice) or ``"rbf"``.
         noise: fixed noise variance (fraction of the penalty variance) or ``None`` (learned).
         n_restarts, random_state: of the hyperparameter fit.

@@ -32,7 +32,8 @@ from graspchain.io import atomic_write_text
 from grasping.pour.episodes import (Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
                                     validation_episodes)
 from grasping.pour.policy import ROBUST_KAPPA
-from learning.bo import BayesianOptimizer, hey5_domain, run_two_stage
+from grasping.pour.domain import hey5_domain
+from learning.bo import BayesianOptimizer, run_two_stage
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel
 from sim.objects.squeezable import squeezable

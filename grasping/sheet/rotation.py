@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspchain.config import require
-from learning.safeopt import (NoSafePointError, SafeBayesianOptimizer, initial_grasp_point, rotation_criterion,
-                              rotation_domain, rotation_stop, run_safe_bo)
+from grasping.sheet.rotation_domain import initial_grasp_point, rotation_criterion, rotation_domain, rotation_stop
+from learning.safeopt import NoSafePointError, SafeBayesianOptimizer, run_safe_bo
 from perception.side_view import AngleTracker, SideView, carried_point, measure
 from sim.objects.primitives import SheetSpec
 from sim.tasks.rotation import RotationConfig, RotationScene

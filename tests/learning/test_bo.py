@@ -1,4 +1,4 @@
-"""Tests of learning.bo: Table 1 domain, ask/tell, determinism, resume, shrink, history."""
+"""Tests of learning.bo: ask/tell, determinism, resume, shrink, history."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from graspchain.errors import InputError
-from learning.bo import (HEY5_AXES, BayesianOptimizer, DiscreteDomain, hey5_domain, maximin_design,
-                         run_two_stage)
+from grasping.pour.domain import hey5_domain
+from learning.bo import BayesianOptimizer, DiscreteDomain, maximin_design, run_two_stage
 
 DOMAIN = DiscreteDomain.from_ranges([(1.6, 3.6, 0.1), (1.6, 3.0, 0.1), (-0.015, 0.015, 0.005)])
 
@@ -26,20 +26,6 @@ def _run(opt, n):
         x = opt.ask()
         opt.tell(x, penalty(x))
     return opt
-
-
-def test_hey5_domain_is_table1():
-    d = hey5_domain()
-    assert d.shape == (46, 52, 76, 7) and d.size == 1_272_544
-    assert len(HEY5_AXES) == 4
-    np.testing.assert_allclose(d.lower, [1.6, 1.6, 1.6, -0.015])
-    np.testing.assert_allclose(d.upper, [6.1, 6.7, 9.1, 0.015])
-    np.testing.assert_allclose(d.axes[3], [-0.015, -0.01, -0.005, 0.0, 0.005, 0.01, 0.015], atol=1e-12)
-    np.testing.assert_allclose(np.diff(d.axes[2]), 0.1, atol=1e-9)
-    shifted = hey5_domain(center_height_offset=0.02)
-    np.testing.assert_allclose(shifted.axes[3], d.axes[3] + 0.02, atol=1e-12)
-    with pytest.raises(InputError):
-        hey5_domain(float("nan"))
 
 
 def test_initial_points_are_random_domain_points_and_seeded():

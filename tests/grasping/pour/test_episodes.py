@@ -39,7 +39,7 @@ def test_episode_is_deterministic():
 
 
 def _check_block(block, grasp_height_m):
-    from learning.bo import HEY5_HEIGHT_OFFSETS, HEY5_RANGES
+    from grasping.pour.domain import HEY5_HEIGHT_OFFSETS, HEY5_RANGES
 
     assert set(block) == {"model", "thumb_rad", "index_rad", "mrl_rad", "height_offset_m", "grasp_height_m",
                           "predicted_penalty", "penalty_std"}
@@ -54,7 +54,7 @@ def _check_block(block, grasp_height_m):
 def test_grasp_block_inside_table1(tmp_path):
     from graspchain.errors import InputError
     from grasping.pour.policy import grasp_block
-    from learning.bo import hey5_domain
+    from grasping.pour.domain import hey5_domain
     from learning.global_model import GlobalModel
 
     domain = hey5_domain()

@@ -12,7 +12,7 @@ import pytest
 
 import grasping.pour.jobs as jobs
 from graspchain.errors import InputError
-from learning.bo import hey5_domain
+from grasping.pour.domain import hey5_domain
 
 
 def _fake_episode(ep, config=None):
