@@ -31,6 +31,7 @@ from learning.domain import DiscreteDomain
 from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior, prior_on_domain
 from learning.kernels import check_kernel
+from learning.optimizer import MINIMIZE, Observation, best_index, observation
 from learning.threads import resolve_jobs
 
 __all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "maximin_design", "HISTORY_FORMAT"]
@@ -98,7 +99,8 @@ def _describe_prior(prior_mean) -> str | None:
 
 
 class BayesianOptimizer:
-    """Sequential GP-based minimisation over a :class:`DiscreteDomain`.
+    """Sequential GP-based minimisation over a :class:`DiscreteDomain` (``direction`` is
+    ``"minimize"``; the ask/tell convention of :mod:`learning.optimizer`).
 
     Args:
         domain: the grid of candidate points (``d`` axes).
@@ -122,6 +124,9 @@ class BayesianOptimizer:
         min_lengthscale: lower bound of the GP's fitted lengthscales (fractions of the domain
             width; see :class:`~learning.gp.GaussianProcess`).
     """
+
+    direction = MINIMIZE
+    """The objective is minimised (a penalty); see :mod:`learning.optimizer`."""
 
     def __init__(self, domain: DiscreteDomain, acquisition: str = "ei", kernel: str = "matern52",
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
@@ -256,34 +261,22 @@ class BayesianOptimizer:
         """The next point to evaluate, a domain point ``(d,)`` (does not change the state)."""
         return self._domain.point(self.ask_index())
 
-    def tell(self, x, y: float) -> dict:
-        """Record that the objective at domain point ``x`` ``(d,)`` was ``y``; returns the event
-        record (``{"event": "trial", "trial": i, "x": [...], "y": y}``)."""
-        arr = np.asarray(x, dtype=float).ravel()
-        if arr.size != self._domain.ndim or not np.all(np.isfinite(arr)):
-            raise InputError(f"tell: expected x to be {self._domain.ndim} finite numbers, got {x!r}")
-        if not self._domain.contains(arr):
-            raise InputError(f"tell: x = {arr.tolist()} is not a point of the current domain "
-                             f"{self._domain!r} (expected values from its axes)")
-        try:
-            value = float(y)
-        except (TypeError, ValueError):
-            value = float("nan")
-        if not np.isfinite(value):
-            raise InputError(f"tell: expected a finite objective value y, got {y!r}")
-        point = self._domain.snap(arr)
-        self._X.append(point)
-        self._y.append(value)
+    def tell(self, x, y: float) -> Observation:
+        """Record that the objective at domain point ``x`` ``(d,)`` was ``y`` (a finite number);
+        returns the :class:`~learning.optimizer.Observation` (its ``to_json()`` is the history's
+        ``trial`` record)."""
+        obs = observation(self._domain, len(self._y), x, y, "BayesianOptimizer.tell")
+        self._X.append(obs.x)
+        self._y.append(obs.y)
         self._gp = None
-        record = {"event": "trial", "trial": len(self._y) - 1, "x": [float(v) for v in point], "y": value}
-        self._events.append(record)
-        return dict(record)
+        self._events.append(obs.to_json())
+        return obs
 
     def best_observed(self) -> tuple[np.ndarray, float]:
         """``(x (d,), y)`` of the least observed value (the earliest on ties)."""
         if not self._y:
             raise InputError("best_observed: no observations yet")
-        i = int(np.argmin(self._y))
+        i = best_index(self._y, self.direction)
         return self._X[i].copy(), float(self._y[i])
 
     # ------------------------------------------------------------------ second stage
@@ -434,7 +427,7 @@ def run_two_stage(objective: Callable[[np.ndarray], float], optimizer: BayesianO
             if callback is not None:
                 callback(optimizer.events[-1])
         x = optimizer.ask()
-        record = optimizer.tell(x, objective(x))
+        record = optimizer.tell(x, objective(x)).to_json()
         record["stage"] = _stage(record["trial"], optimizer.n_initial, n_first)
         record["best_y"] = optimizer.best_observed()[1]
         if callback is not None:

@@ -34,6 +34,7 @@ from scipy.linalg import cho_solve, solve_triangular
 
 from graspchain.errors import GraspchainError, InputError
 from learning.domain import DiscreteDomain
+from learning.optimizer import MAXIMIZE, Observation, best_index, observation
 
 _CHUNK_ELEMENTS = 2_000_000  # candidate x unsafe-point entries per expander block
 
@@ -67,7 +68,8 @@ class _FixedGP:
 
 
 class SafeBayesianOptimizer:
-    """Safe BO (maximisation) over ``domain`` with safety threshold ``safe_threshold`` (J_min).
+    """Safe BO (maximisation: ``direction`` is ``"maximize"``; the ask/tell convention of
+    :mod:`learning.optimizer`) over ``domain`` with safety threshold ``safe_threshold`` (J_min).
 
     ``initial_points``: (k, d) points (or one (d,) point) assumed safe, evaluated first.
     ``beta``: confidence multiplier (see ``confidence``; the seed: 60 used as printed);
@@ -75,6 +77,9 @@ class SafeBayesianOptimizer:
     0.00707 m); ``signal_std``: prior standard deviation of J (the seed: 1); ``noise_std``:
     observation noise standard deviation (the seed: 0.05).
     """
+
+    direction = MAXIMIZE
+    """The objective ``J`` is maximised; see :mod:`learning.optimizer`."""
 
     def __init__(self, domain: DiscreteDomain, safe_threshold: float, initial_points, *, beta: float = 2.0,
                  lengthscale, signal_std: float = 1.0, noise_std: float = 0.05, confidence: str = "beta",
@@ -122,18 +127,15 @@ class SafeBayesianOptimizer:
         self._upper = self._mu + self._c * np.sqrt(self._var)
 
     # ---- state -------------------------------------------------------------------------------
-    def tell(self, x, y: float) -> None:
-        """Record the observation ``y`` (J, noisy) at the domain point ``x`` (d,) and update the GP."""
-        x = np.asarray(x, dtype=float).ravel()
-        if not self.domain.contains(x):
-            raise InputError(f"SafeBayesianOptimizer.tell: {x.tolist()} is not a point of {self.domain!r}")
-        if not np.isfinite(y):
-            raise InputError(f"SafeBayesianOptimizer.tell: expected a finite observation, got {y!r}")
-        idx = self.domain.index_of(x)
+    def tell(self, x, y: float) -> Observation:
+        """Record the observation ``y`` (J, noisy; a finite number) at the domain point ``x`` (d,),
+        update the GP; returns the :class:`~learning.optimizer.Observation`."""
+        obs = observation(self.domain, len(self._y), x, y, "SafeBayesianOptimizer.tell")
+        idx = self.domain.index_of(obs.x)
         if idx in self._pending:
             self._pending.remove(idx)
         self._X_idx.append(idx)
-        self._y.append(float(y))
+        self._y.append(obs.y)
         X = self._points[self._X_idx]
         self._mu, self._var, self._V = self._gp.posterior(X, np.array(self._y), self._points)
         sd = np.sqrt(self._var)
@@ -141,6 +143,7 @@ class SafeBayesianOptimizer:
         if self.contained_intervals:
             lower, upper = np.maximum(self._lower, lower), np.minimum(self._upper, upper)
         self._lower, self._upper = lower, upper
+        return obs
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """``(l_n, u_n)`` over the flattened domain (C order), each (N,)."""
@@ -219,7 +222,7 @@ class SafeBayesianOptimizer:
         """The evaluated point with the largest observation and that observation."""
         if not self._y:
             raise InputError("SafeBayesianOptimizer.best_observed: nothing observed yet (call tell first)")
-        i = int(np.argmax(self._y))
+        i = best_index(self._y, self.direction)
         return self._points[self._X_idx[i]].copy(), float(self._y[i])
 
 
@@ -239,7 +242,7 @@ class SafeBOResult:
 
     @property
     def best(self) -> tuple[np.ndarray, float]:
-        i = int(np.argmax(self.values))
+        i = best_index(self.values, MAXIMIZE)
         return self.points[i], float(self.values[i])
 
 
