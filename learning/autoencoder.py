@@ -25,6 +25,7 @@ from torch import nn
 
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_state_dict, save_state_dict
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 
 CONV_KIND = "conv-autoencoder"
@@ -45,13 +46,16 @@ def _deterministic(seed: int) -> Iterator[np.random.Generator]:
         torch.use_deterministic_algorithms(previous)
 
 
-def _check_training_args(epochs, batch_size, lr) -> None:
-    if not isinstance(epochs, (int, np.integer)) or epochs < 1:
-        raise InputError(f"fit: epochs must be a positive integer, got {epochs!r}")
-    if not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
-        raise InputError(f"fit: batch_size must be a positive integer, got {batch_size!r}")
-    if not isinstance(lr, numbers.Real) or not np.isfinite(lr) or lr <= 0:
-        raise InputError(f"fit: lr must be a positive number, got {lr!r}")
+def _check_training_args(model) -> None:
+    name = type(model).__name__
+    for key in ("epochs", "batch_size"):
+        v = getattr(model, key)
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise InputError(f"{name}: {key} must be a positive integer, got {v!r}")
+    if not isinstance(model.lr, numbers.Real) or not np.isfinite(model.lr) or model.lr <= 0:
+        raise InputError(f"{name}: lr must be a positive number, got {model.lr!r}")
+    if isinstance(model.random_state, bool) or not isinstance(model.random_state, (int, np.integer)):
+        raise InputError(f"{name}: random_state must be an integer seed, got {model.random_state!r}")
 
 
 def _train(net: nn.Module, data: torch.Tensor, epochs: int, batch_size: int, lr: float,
@@ -115,7 +119,7 @@ class _ConvNet(nn.Module):
         return self.decoder(self.encoder(x))
 
 
-class ConvAutoencoder:
+class ConvAutoencoder(ParamsMixin):
     """Convolutional autoencoder for (n, height, width) grayscale images -> (n, code_dim) codes.
 
     ``channels``: output channels of the stride-2 3x3 convolutions (each halves both sides), so
@@ -124,21 +128,28 @@ class ConvAutoencoder:
     about 10 ms per image on one CPU thread (3000 images x 20 epochs: about 10 min on one thread,
     less on several). Images: ``uint8`` (scaled by 1/255) or floats in [0, 1].
     The decoder mirrors the encoder (transposed convolutions) and ends in a sigmoid.
+    Training: ``epochs`` passes of Adam (learning rate ``lr``) over shuffled mini-batches of
+    ``batch_size`` images, seeded by ``random_state``.
     """
 
     def __init__(self, height: int = 192, width: int = 256, code_dim: int = 50,
-                 channels: Sequence[int] = (4, 8, 16, 32, 32)):
+                 channels: Sequence[int] = (4, 8, 16, 32, 32), epochs: int = 30, batch_size: int = 32,
+                 lr: float = 1e-3, random_state: int = 0):
         self.height = height
         self.width = width
         self.code_dim = code_dim
-        self.channels = tuple(channels)
+        self.channels = channels
+        self.epochs = epochs
+        self.batch_size = batch_size
+        self.lr = lr
+        self.random_state = random_state
 
     def _validate(self) -> None:
         for name in ("height", "width", "code_dim"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < 1:
                 raise InputError(f"ConvAutoencoder: {name} must be a positive integer, got {v!r}")
-        if not self.channels or not all(isinstance(c, (int, np.integer)) and c > 0 for c in self.channels):
+        if not len(self.channels) or not all(isinstance(c, (int, np.integer)) and c > 0 for c in self.channels):
             raise InputError(f"ConvAutoencoder: channels must be positive integers, got {self.channels!r}")
         step = 2 ** len(self.channels)
         if self.height % step or self.width % step:
@@ -170,15 +181,14 @@ class ConvAutoencoder:
             raise InputError("ConvAutoencoder: call fit() (or load()) first")
         return net
 
-    def fit(self, images, epochs: int = 30, batch_size: int = 32, lr: float = 1e-3,
-            random_state: int = 0) -> "ConvAutoencoder":
+    def fit(self, images) -> "ConvAutoencoder":
         """Train on ``images`` (n, height, width); sets ``net_`` and ``loss_history_`` (MSE per epoch)."""
         self._validate()
-        _check_training_args(epochs, batch_size, lr)
+        _check_training_args(self)
         data = self._images(images)
-        with _deterministic(random_state) as rng:
+        with _deterministic(self.random_state) as rng:
             self.net_ = _ConvNet(self.height, self.width, self.code_dim, self.channels)
-            self.loss_history_ = _train(self.net_, data, epochs, batch_size, lr, rng)
+            self.loss_history_ = _train(self.net_, data, self.epochs, self.batch_size, self.lr, rng)
         return self
 
     def encode(self, images) -> np.ndarray:
@@ -238,19 +248,25 @@ class _DenseNet(nn.Module):
         return self.decoder(self.encoder(x))
 
 
-class DenseAutoencoder:
+class DenseAutoencoder(ParamsMixin):
     """Fully connected autoencoder: (n, input_dim) vectors -> (n, code_dim) codes in (-1, 1).
 
     Inputs are standardised per column with the training mean and standard deviation (kept in
     the ``state_dict`` as buffers ``mean``/``scale``); the network reconstructs the standardised
     vector. Layers: ``input_dim -> hidden... -> code_dim`` (tanh after each, so codes lie in
     (-1, 1)) and the mirror image back. The FEE of the seed is ``DenseAutoencoder(54, 40)``.
+    Training as :class:`ConvAutoencoder` (``epochs``, ``batch_size``, ``lr``, ``random_state``).
     """
 
-    def __init__(self, input_dim: int = 54, code_dim: int = 40, hidden: Sequence[int] = (48,)):
+    def __init__(self, input_dim: int = 54, code_dim: int = 40, hidden: Sequence[int] = (48,), epochs: int = 200,
+                 batch_size: int = 64, lr: float = 1e-3, random_state: int = 0):
         self.input_dim = input_dim
         self.code_dim = code_dim
-        self.hidden = tuple(hidden)
+        self.hidden = hidden
+        self.epochs = epochs
+        self.batch_size = batch_size
+        self.lr = lr
+        self.random_state = random_state
 
     def _validate(self) -> None:
         for name in ("input_dim", "code_dim"):
@@ -278,20 +294,20 @@ class DenseAutoencoder:
             raise InputError("DenseAutoencoder: call fit() (or load()) first")
         return net
 
-    def fit(self, X, epochs: int = 200, batch_size: int = 64, lr: float = 1e-3,
-            random_state: int = 0) -> "DenseAutoencoder":
+    def fit(self, X) -> "DenseAutoencoder":
         """Train on ``X`` (n, input_dim); sets ``net_`` and ``loss_history_`` (standardised MSE per epoch)."""
         self._validate()
-        _check_training_args(epochs, batch_size, lr)
+        _check_training_args(self)
         arr = self._vectors(X)
         mean = arr.mean(axis=0)
         scale = arr.std(axis=0)
         scale[scale < 1e-8] = 1.0
-        with _deterministic(random_state) as rng:
+        with _deterministic(self.random_state) as rng:
             self.net_ = _DenseNet(self.input_dim, self.code_dim, self.hidden)
             self.net_.mean.copy_(torch.from_numpy(mean.astype(np.float32)))
             self.net_.scale.copy_(torch.from_numpy(scale.astype(np.float32)))
-            self.loss_history_ = _train(self.net_, self._standardised(arr), epochs, batch_size, lr, rng)
+            self.loss_history_ = _train(self.net_, self._standardised(arr), self.epochs, self.batch_size, self.lr,
+                                        rng)
         return self
 
     def encode(self, X) -> np.ndarray:

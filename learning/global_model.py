@@ -26,6 +26,7 @@ import numpy as np
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
 from learning.domain import DiscreteDomain
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior
@@ -43,7 +44,7 @@ def data_hash(X: np.ndarray, y: np.ndarray) -> str:
     return h.hexdigest()
 
 
-class GlobalModel:
+class GlobalModel(ParamsMixin):
     """GP surrogate of the penalty over ``(theta, radius)``.
 
     Args:

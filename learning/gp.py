@@ -32,6 +32,7 @@ from scipy.linalg import blas, lapack
 from scipy.optimize import minimize
 
 from graspchain.errors import InputError
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 from learning.kernels import check_kernel, correlation, correlation_grad, scaled_sqdist
 from learning.threads import single_threaded_blas
@@ -70,7 +71,7 @@ def _nonnegative(value: object, what: str) -> float:
     return out
 
 
-class GaussianProcess:
+class GaussianProcess(ParamsMixin):
     """GP regressor with Matérn 5/2 or RBF ARD kernel (see the module docstring for the model).
 
     Parameters (stored as given; validated in :meth:`fit`):

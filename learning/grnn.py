@@ -18,11 +18,10 @@ from typing import Sequence
 
 import numpy as np
 from scipy.spatial.distance import cdist
-from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.model_selection import KFold
 
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 
 KIND = "grnn"
@@ -40,11 +39,11 @@ def _check_epsilon(epsilon) -> float:
     return eps
 
 
-class GRNN(RegressorMixin, BaseEstimator):
+class GRNN(ParamsMixin):
     """GRNN regressor of eq. (3) with Gaussian kernel width ``epsilon`` (the seed uses 0.3).
 
     ``epsilon`` is in the units of the input features (for the motion generator: FEE code units).
-    Follows the scikit-learn contract (``get_params``/``set_params``, ``score`` = R^2).
+    Follows the scikit-learn contract (``get_params``/``set_params``).
     """
 
     def __init__(self, epsilon: float = 0.3):
@@ -141,6 +140,8 @@ def select_epsilon(X, y, grid: Sequence[float], n_folds: int = 5,
         raise InputError("select_epsilon: expected a non-empty grid of epsilons, got none")
     if not isinstance(n_folds, (int, np.integer)) or n_folds < 2 or n_folds > X.shape[0]:
         raise InputError(f"select_epsilon: n_folds must be an integer in [2, {X.shape[0]}], got {n_folds!r}")
+    from sklearn.model_selection import KFold  # training only: inference never loads scikit-learn
+
     folds = list(KFold(n_splits=int(n_folds), shuffle=True, random_state=random_state).split(X))
     mse = np.zeros(grid_arr.size)
     for j, eps in enumerate(grid_arr):

@@ -39,6 +39,7 @@ import numpy as np
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays, sha256_file
 from learning.autoencoder import DenseAutoencoder
+from learning.base import ParamsMixin
 from learning.grnn import GRNN
 from learning.softmax import SoftmaxClassifier
 
@@ -261,7 +262,7 @@ class MotionPrediction:
     p_motion: np.ndarray
 
 
-class KeyStateMotionGenerator:
+class KeyStateMotionGenerator(ParamsMixin):
     """Fig. 5 motion generator trained on the key states of demonstrations.
 
     ``image_encoder``: a fitted :class:`ImageEncoder` (e.g. ``ConvAutoencoder``; it is not
@@ -280,7 +281,7 @@ class KeyStateMotionGenerator:
                  end_frames: int = 1, random_state: int = 0):
         self.image_encoder = image_encoder
         self.fee_code_dim = fee_code_dim
-        self.fee_hidden = tuple(fee_hidden)
+        self.fee_hidden = fee_hidden
         self.fee_epochs = fee_epochs
         self.fee_batch_size = fee_batch_size
         self.fee_lr = fee_lr
@@ -321,9 +322,9 @@ class KeyStateMotionGenerator:
         samples = self.dataset(demos)
         u_if = self._encode_samples(demos, samples)
         u_c = np.hstack([u_if, np.eye(len(MOTIONS))[samples.previous]])
-        self.fee_ = DenseAutoencoder(u_c.shape[1], self.fee_code_dim, self.fee_hidden).fit(
-            u_c, epochs=self.fee_epochs, batch_size=self.fee_batch_size, lr=self.fee_lr,
-            random_state=self.random_state)
+        self.fee_ = DenseAutoencoder(u_c.shape[1], self.fee_code_dim, self.fee_hidden, epochs=self.fee_epochs,
+                                     batch_size=self.fee_batch_size, lr=self.fee_lr,
+                                     random_state=self.random_state).fit(u_c)
         u_cf = self.fee_.encode(u_c)
         self.end_head_ = SoftmaxClassifier(2, self.l2, self.class_weight).fit(u_cf, samples.end.astype(np.int64))
         go = ~samples.end

@@ -15,11 +15,12 @@ from typing import Sequence
 import numpy as np
 
 from graspchain.errors import InputError
+from learning.base import ParamsMixin
 from learning.checks import as_fraction, as_matrix, as_positive_int
 from learning.stability import validation_split
 
 
-class OneClassSVMBaseline:
+class OneClassSVMBaseline(ParamsMixin):
     """Grid-searched RBF one-class SVM; ``predict`` gives 1 (stable) / 0 (unstable).
 
     Learned: ``svm_`` (the scikit-learn model), ``nu_``, ``gamma_``, ``grid_`` (list of

@@ -14,10 +14,11 @@ from scipy.optimize import minimize
 from scipy.special import log_softmax
 
 from graspchain.errors import InputError, ModelFileError
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 
 
-class SoftmaxClassifier:
+class SoftmaxClassifier(ParamsMixin):
     """Linear softmax over ``n_classes`` classes on (n, d) features.
 
     ``class_weight``: ``None`` (every sample weighs 1) or ``"balanced"`` (each class present in

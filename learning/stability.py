@@ -30,6 +30,7 @@ import numpy as np
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
 from learning import gmm_math
+from learning.base import ParamsMixin
 from learning.checks import as_dims, as_fraction, as_matrix, as_positive_int
 from learning.roc import rates_at, roc_from_scores, threshold_for_fpr
 
@@ -64,7 +65,7 @@ def data_sha256(*arrays: np.ndarray | None) -> str:
     return h.hexdigest()
 
 
-class StabilityEstimator:
+class StabilityEstimator(ParamsMixin):
     """GMM density of stable grasps with an eq.-(3)-bounded likelihood threshold.
 
     Parameters
@@ -113,12 +114,10 @@ class StabilityEstimator:
         self.random_state = random_state
 
     # ------------------------------------------------------------------ configuration
-    def get_params(self) -> dict[str, Any]:
-        """The hyperparameters (JSON-serialisable; a per-dimension ``reg_covar`` as a list)."""
-        params = {k: getattr(self, k) for k in ("n_components", "max_components", "covariance_type", "reg_covar",
-                                                "target_fpr", "validation_fraction", "fallback_tpr",
-                                                "threshold_bounds", "two_sigma", "n_init", "max_iter",
-                                                "random_state")}
+    def config(self) -> dict[str, Any]:
+        """The hyperparameters JSON-ready (a per-dimension ``reg_covar`` as a list of floats): the
+        model file's ``config``."""
+        params = self.get_params(deep=False)
         if not np.isscalar(params["reg_covar"]):
             params["reg_covar"] = [float(v) for v in np.asarray(params["reg_covar"], dtype=float).ravel()]
         return params
@@ -405,7 +404,7 @@ class StabilityEstimator:
 
     def save(self, path: str | Path, meta: Mapping[str, Any] | None = None) -> Path:
         """Write ``path`` (.npz, no pickle) and its JSON sidecar (config, data hash, scores)."""
-        info = {"config": self.get_params(), "data_sha256": self.data_sha256_, "scores": self.scores()}
+        info = {"config": self.config(), "data_sha256": self.data_sha256_, "scores": self.scores()}
         info.update(meta or {})
         return save_arrays(path, self.to_arrays(), kind=KIND, version=FORMAT_VERSION, meta=info)
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from graspchain.errors import InputError, ModelFileError
 from graspchain.modelfile import load_arrays, save_arrays
+from learning.base import ParamsMixin
 from learning.grasp_adaptation import (N_MAX, AdaptationDecision, ExplorationState,
                                        adaptation_breakdown, decide_adaptation)
 from learning.stability import StabilityEstimator, restore_metadata
@@ -25,7 +26,7 @@ KIND = "stability-pipeline"
 FORMAT_VERSION = 3  # 3: the tactile PCA residual is a feature; 2: the stiffness feature is ln K (1 held K)
 
 
-class StabilityPipeline:
+class StabilityPipeline(ParamsMixin):
     """Tactile PCA + min-max normalisation + GMM stability estimator.
 
     ``features`` (:class:`learning.tactile_features.GraspFeatures`) and ``estimator``
@@ -40,15 +41,14 @@ class StabilityPipeline:
     def fit(self, K, L, S, unstable: Sequence | None = None) -> "StabilityPipeline":
         """Fit on stable ``(K, L, S)``; ``unstable`` is an optional ``(K_u, L_u, S_u)`` of negatives."""
         template = self.features if self.features is not None else GraspFeatures()
-        feats = GraspFeatures(template.n_tactile_components, template.n_fingers, template.taxels_per_finger,
-                              template.tactile_residual)
+        feats = GraspFeatures(**template.get_params(deep=False))
         feats.fit(K, L, S)
         neg = None
         if unstable is not None:
             if not isinstance(unstable, (tuple, list)) or len(unstable) != 3:
                 raise InputError("StabilityPipeline.fit: unstable must be a (K, L, S) triple of arrays")
             neg = feats.transform(*unstable)
-        est = StabilityEstimator(**(self.estimator or StabilityEstimator()).get_params())
+        est = StabilityEstimator(**(self.estimator or StabilityEstimator()).get_params(deep=False))
         est.fit(feats.transform(K, L, S), neg)
         self.features_, self.estimator_ = feats, est
         return self
@@ -108,7 +108,7 @@ class StabilityPipeline:
         self._check_fitted()
         arrays = {**self.features_.to_arrays("features_"), **self.estimator_.to_arrays("gmm_")}
         f = self.features_
-        info = {"config": self.estimator_.get_params(), "data_sha256": self.estimator_.data_sha256_,
+        info = {"config": self.estimator_.config(), "data_sha256": self.estimator_.data_sha256_,
                 "scores": self.estimator_.scores(),
                 "features": {"n_tactile_components": f.n_tactile_components, "n_fingers": f.n_fingers,
                              "taxels_per_finger": f.taxels_per_finger, "tactile_residual": bool(f.tactile_residual),

@@ -26,10 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspchain.errors import InputError
+from learning.base import ParamsMixin
 from learning.checks import as_dims, as_matrix, as_positive_int
 
 
-class TactilePCA:
+class TactilePCA(ParamsMixin):
     """Principal component analysis of raw tactile readings, fitted with numpy's SVD.
 
     Learned state: ``mean_`` (p,), ``components_`` (k, p) (orthonormal rows, sign fixed so the
@@ -123,7 +124,7 @@ class TactilePCA:
         return Z, np.log1p(np.sum(err.reshape(S.shape[0], g, p // g) ** 2, axis=2) / ((p - k) / g))
 
 
-class MinMaxNormaliser:
+class MinMaxNormaliser(ParamsMixin):
     """Per-column affine map of the training range ``[lower_, upper_]`` onto ``[-1, 1]``.
 
     ``z = 2 (x - lower) / (upper - lower) - 1``. A constant training column (zero span) maps to 0
@@ -204,7 +205,7 @@ class FeatureLayout:
         return 2 * self.n_fingers + self.n_tactile
 
 
-class GraspFeatures:
+class GraspFeatures(ParamsMixin):
     """Raw ``(K, L, S)`` -> normalised ``X`` (n, 3F + k): ``ln K``, ``L``, the tactile PCA and its
     residual per fingertip (:meth:`TactilePCA.residual`; left out with ``tactile_residual=False``:
     2F + k columns), then min-max to [-1, 1].

@@ -28,6 +28,7 @@ import numpy as np
 
 from graspchain.errors import InputError
 from learning.domain import DiscreteDomain
+from learning.base import ParamsMixin
 from learning.checks import as_matrix
 from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior
@@ -42,7 +43,7 @@ def residuals(X, y, prior_mean) -> np.ndarray:
     return y - np.asarray(prior_mean(X), dtype=float)
 
 
-class GPPriorMean:
+class GPPriorMean(ParamsMixin):
     """``mean_old(theta)``: the posterior mean of a fitted source :class:`GaussianProcess`.
 
     ``source`` must be fitted on the same parameter space (``d`` inputs, same units).
@@ -69,23 +70,22 @@ class GPPriorMean:
                 f"d={self.source.n_features_in_})")
 
 
-class GlobalModelPrior:
+class GlobalModelPrior(ParamsMixin):
     """``mean_old(theta) = global_model.predict(theta, radius)`` at a fixed grasp radius (m)."""
 
     def __init__(self, model, radius: float):
-        radius = float(radius)
-        if not np.isfinite(radius) or radius <= 0:
+        if not np.isfinite(float(radius)) or float(radius) <= 0:
             raise InputError(f"GlobalModelPrior: expected a positive radius in metres, got {radius!r}")
         self.model = model
         self.radius = radius
 
     def __call__(self, X) -> np.ndarray:
         """Global-model mean at ``X`` ``(n, 4)`` and the fixed radius; ``(n,)``."""
-        return self.model.predict(X, self.radius)[0]
+        return self.model.predict(X, float(self.radius))[0]
 
     def on_domain(self, domain: DiscreteDomain) -> np.ndarray:
         """Global-model mean at every point of the theta ``domain``; ``(domain.size,)``."""
-        return self.model.mean_on_domain(self.radius, domain)
+        return self.model.mean_on_domain(float(self.radius), domain)
 
     def describe(self) -> str:
-        return f"GlobalModelPrior(radius={self.radius!r}, data_hash={self.model.data_hash_})"
+        return f"GlobalModelPrior(radius={float(self.radius)!r}, data_hash={self.model.data_hash_})"

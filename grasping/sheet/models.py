@@ -147,7 +147,7 @@ def train(demo_folder: str | Path, settings: TrainSettings = TrainSettings(), pr
     images = np.stack([pool[i] for i in sorted(pick)] + [r.initial_image for r in good])
     if progress:
         progress(f"autoencoder on {len(images)} images")
-    ifee = ConvAutoencoder().fit(images, epochs=settings.ae_epochs, random_state=settings.seed)
+    ifee = ConvAutoencoder(epochs=settings.ae_epochs, random_state=settings.seed).fit(images)
     codes = ifee.encode(np.stack([r.initial_image for r in good]))
     d_close = np.array([r.d_close_m for r in good])
     eps0, mse0 = select_epsilon(codes, d_close, EPSILON_GRID, n_folds=min(5, len(good)), random_state=settings.seed)

@@ -25,7 +25,7 @@ def blobs(n, h, w, seed=0):
 
 def test_default_shapes_forward_pass():
     imgs = blobs(2, 192, 256)
-    ae = ConvAutoencoder().fit(imgs, epochs=1, batch_size=2)
+    ae = ConvAutoencoder(epochs=1, batch_size=2).fit(imgs)
     assert ae.encode(imgs).shape == (2, 50)
     rec = ae.reconstruct(imgs)
     assert rec.shape == (2, 192, 256) and rec.min() >= 0 and rec.max() <= 1
@@ -34,38 +34,40 @@ def test_default_shapes_forward_pass():
 
 def test_reconstruction_loss_drops_on_tiny_set():
     imgs = blobs(16, 24, 32)
-    ae = ConvAutoencoder(24, 32, code_dim=8, channels=(4, 8, 8))
-    ae.fit(imgs, epochs=30, batch_size=8, lr=3e-3, random_state=0)
+    ae = ConvAutoencoder(24, 32, code_dim=8, channels=(4, 8, 8), epochs=30, batch_size=8, lr=3e-3, random_state=0)
+    assert ae.fit(imgs) is ae
     assert ae.loss_history_[-1] < 0.5 * ae.loss_history_[0]
     assert ae.reconstruction_error(imgs) < ae.loss_history_[0]
 
 
 def test_fit_is_deterministic():
     imgs = blobs(8, 16, 16, seed=1)
-    a = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4)).fit(imgs, epochs=3, batch_size=4, random_state=7)
-    b = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4)).fit(imgs, epochs=3, batch_size=4, random_state=7)
+    a = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4), epochs=3, batch_size=4, random_state=7).fit(imgs)
+    b = ConvAutoencoder(**a.get_params()).fit(imgs)
     assert a.loss_history_ == b.loss_history_
     np.testing.assert_array_equal(a.encode(imgs), b.encode(imgs))
     assert not torch.are_deterministic_algorithms_enabled()  # global flag restored
 
 
 def test_conv_input_checks():
-    ae = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4))
+    ae = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4), epochs=1)
     with pytest.raises(InputError, match="fit"):
         ae.encode(np.zeros((1, 16, 16)))
     with pytest.raises(InputError, match=r"\(n, 16, 16\)"):
-        ae.fit(np.zeros((2, 16, 12)), epochs=1)
+        ae.fit(np.zeros((2, 16, 12)))
     with pytest.raises(InputError, match=r"\[0, 1\]"):
-        ae.fit(np.full((2, 16, 16), 3.0), epochs=1)
+        ae.fit(np.full((2, 16, 16), 3.0))
     with pytest.raises(InputError, match="divisible"):
-        ConvAutoencoder(20, 16, channels=(4, 4, 4)).fit(np.zeros((1, 20, 16)), epochs=1)
-    with pytest.raises(InputError, match="epochs"):
-        ae.fit(np.zeros((2, 16, 16)), epochs=0)
+        ConvAutoencoder(20, 16, channels=(4, 4, 4), epochs=1).fit(np.zeros((1, 20, 16)))
+    for bad in ({"epochs": 0}, {"batch_size": 2.5}, {"lr": -1.0}, {"random_state": None}):
+        with pytest.raises(InputError, match=next(iter(bad))):
+            ae.set_params(**bad).fit(np.zeros((2, 16, 16)))
+        ae.set_params(epochs=1, batch_size=32, lr=1e-3, random_state=0)
 
 
 def test_conv_save_load_round_trip(tmp_path):
     imgs = blobs(4, 16, 16, seed=2)
-    ae = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4)).fit(imgs, epochs=2, batch_size=2)
+    ae = ConvAutoencoder(16, 16, code_dim=4, channels=(4, 4), epochs=2, batch_size=2).fit(imgs)
     path = ae.save(tmp_path / "ifee", meta={"note": "test"})
     assert path.suffix == ".pt"
     side = json.loads((tmp_path / "ifee.json").read_text())
@@ -86,7 +88,7 @@ def test_dense_autoencoder_fee_shapes_training_and_round_trip(tmp_path):
     u_if = latent @ rng.normal(size=(6, 50)) * 3.0 + 10.0
     u_gm = np.eye(4)[rng.integers(0, 4, size=64)]
     X = np.hstack([u_if, u_gm])
-    fee = DenseAutoencoder(54, 40).fit(X, epochs=60, batch_size=16, lr=3e-3, random_state=0)
+    fee = DenseAutoencoder(54, 40, epochs=60, batch_size=16, lr=3e-3, random_state=0).fit(X)
     codes = fee.encode(X)
     assert codes.shape == (64, 40) and np.all(np.abs(codes) < 1)
     assert fee.reconstruct(X).shape == (64, 54)

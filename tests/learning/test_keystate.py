@@ -216,8 +216,8 @@ def test_generator_with_a_conv_autoencoder_as_ifee():
     from learning.autoencoder import ConvAutoencoder
 
     demos = [make_demo(j) for j in range(3)]
-    ifee = ConvAutoencoder(8, 8, code_dim=6, channels=(4,)).fit(
-        np.concatenate([d.frames for d in demos]), epochs=20, batch_size=16, lr=5e-3, random_state=0)
+    ifee = ConvAutoencoder(8, 8, code_dim=6, channels=(4,), epochs=20, batch_size=16, lr=5e-3, random_state=0).fit(
+        np.concatenate([d.frames for d in demos]))
     gen = KeyStateMotionGenerator(ifee, **gen_kwargs()).fit(demos)
     assert gen.fee_.input_dim == 10
     done, motion, amount = gen.step(demos[0].frames[0], "close")

@@ -31,7 +31,7 @@ def test_read_demos_reports_an_empty_folder(tmp_path):
 def test_grasp_block_checks_the_image_and_returns_the_distance():
     rng = np.random.default_rng(0)
     images = rng.integers(0, 255, (4, 32, 48), dtype=np.uint8)
-    ae = ConvAutoencoder(height=32, width=48, code_dim=50, channels=(4, 8)).fit(images, epochs=1, batch_size=4)
+    ae = ConvAutoencoder(height=32, width=48, code_dim=50, channels=(4, 8), epochs=1, batch_size=4).fit(images)
     grnn = GRNN(1.0).fit(ae.encode(images), np.array([0.01, 0.02, 0.03, 0.02]))
     models = SheetModels(ifee=ae, grnn_initial=grnn, generator=None, baseline=None)
     block = grasp_block(images[0], models)
