@@ -26,44 +26,19 @@ import numpy as np
 
 from graspchain.errors import InputError
 from learning.acquisition import check_acquisition, maximize_acquisition
+from learning.checks import as_matrix
 from learning.domain import DiscreteDomain
-from learning.gp import GaussianProcess, as_matrix
+from learning.gp import GaussianProcess
 from learning.gridpost import DomainPosterior, prior_on_domain
 from learning.kernels import check_kernel
+from learning.optimizer import MINIMIZE, Observation, best_index, observation
 from learning.threads import resolve_jobs
 
-__all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "hey5_domain", "maximin_design", "HEY5_AXES",
-           "HEY5_JOINT_LIMITS", "HEY5_RANGES", "HEY5_HEIGHT_OFFSETS", "HISTORY_FORMAT"]
+__all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "maximin_design", "HISTORY_FORMAT"]
 
 HISTORY_FORMAT = "graspchain-bo-history"
 INITIAL_DESIGNS = ("random", "maximin")
 HISTORY_VERSION = 1
-
-HEY5_AXES = ("thumb_rad", "index_rad", "mrl_rad", "height_offset_m")
-"""Axis names of :func:`hey5_domain` (mrl: the middle-ring-little actuator)."""
-HEY5_JOINT_LIMITS = {"thumb_rad": (0.0, 6.1), "index_rad": (0.0, 6.7), "mrl_rad": (0.0, 9.1)}
-"""Full actuator ranges of the TIAGo Hey-5 hand (rad), seed Table 1 "Range"."""
-HEY5_RANGES = ((1.6, 6.1, 0.1), (1.6, 6.7, 0.1), (1.6, 9.1, 0.1))
-"""Seed Table 1 "Optimization range" and "Step" of the three joints: ``(low, high, step)`` rad
-(46, 52 and 76 values)."""
-HEY5_HEIGHT_OFFSETS = (-0.015, 0.015, 0.005)
-"""Grasp-height offsets (m) around the perceived grasp height: 7 values, 5 mm apart. Table 1
-prints the range as "-1.5 ± 1.5" cm; the text ("from 1.5 cm below to 1.5 cm above said point")
-and the step (0.5 cm, 7 values for the 46 x 52 x 76 x 7 grid) give -1.5 ... +1.5 cm."""
-
-
-def hey5_domain(center_height_offset: float = 0.0) -> DiscreteDomain:
-    """The seed's Table 1 domain: 46 x 52 x 76 x 7 = 1,272,544 points.
-
-    Axes :data:`HEY5_AXES`: thumb, index and middle-ring-little joint targets (rad, 1.6 ... 6.1,
-    6.7, 9.1 by 0.1) and the grasp-height offset (m) ``center_height_offset + (-0.015 ...
-    +0.015 by 0.005)`` relative to the perceived grasp height.
-    """
-    c = float(center_height_offset)
-    if not np.isfinite(c):
-        raise InputError(f"center_height_offset: expected a finite number (m), got {center_height_offset!r}")
-    lo, hi, step = HEY5_HEIGHT_OFFSETS
-    return DiscreteDomain.from_ranges(list(HEY5_RANGES) + [(c + lo, c + hi, step)])
 
 
 def maximin_design(domain: DiscreteDomain, n: int, random_state: int = 0, candidates: int = 256) -> np.ndarray:
@@ -124,7 +99,8 @@ def _describe_prior(prior_mean) -> str | None:
 
 
 class BayesianOptimizer:
-    """Sequential GP-based minimisation over a :class:`DiscreteDomain`.
+    """Sequential GP-based minimisation over a :class:`DiscreteDomain` (``direction`` is
+    ``"minimize"``; the ask/tell convention of :mod:`learning.optimizer`).
 
     Args:
         domain: the grid of candidate points (``d`` axes).
@@ -148,6 +124,9 @@ class BayesianOptimizer:
         min_lengthscale: lower bound of the GP's fitted lengthscales (fractions of the domain
             width; see :class:`~learning.gp.GaussianProcess`).
     """
+
+    direction = MINIMIZE
+    """The objective is minimised (a penalty); see :mod:`learning.optimizer`."""
 
     def __init__(self, domain: DiscreteDomain, acquisition: str = "ei", kernel: str = "matern52",
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
@@ -242,7 +221,7 @@ class BayesianOptimizer:
 
     def predict(self, X) -> tuple[np.ndarray, np.ndarray]:
         """Surrogate mean and std ``(m,)`` at ``X`` ``(m, d)``, prior mean included."""
-        X = as_matrix(X, self._domain.ndim, "BayesianOptimizer.predict X")
+        X = as_matrix(X, "BayesianOptimizer.predict X", self._domain.ndim, min_rows=0)
         return self.fit().predict(X, return_std=True)
 
     # ------------------------------------------------------------------ ask / tell
@@ -282,34 +261,22 @@ class BayesianOptimizer:
         """The next point to evaluate, a domain point ``(d,)`` (does not change the state)."""
         return self._domain.point(self.ask_index())
 
-    def tell(self, x, y: float) -> dict:
-        """Record that the objective at domain point ``x`` ``(d,)`` was ``y``; returns the event
-        record (``{"event": "trial", "trial": i, "x": [...], "y": y}``)."""
-        arr = np.asarray(x, dtype=float).ravel()
-        if arr.size != self._domain.ndim or not np.all(np.isfinite(arr)):
-            raise InputError(f"tell: expected x to be {self._domain.ndim} finite numbers, got {x!r}")
-        if not self._domain.contains(arr):
-            raise InputError(f"tell: x = {arr.tolist()} is not a point of the current domain "
-                             f"{self._domain!r} (expected values from its axes)")
-        try:
-            value = float(y)
-        except (TypeError, ValueError):
-            value = float("nan")
-        if not np.isfinite(value):
-            raise InputError(f"tell: expected a finite objective value y, got {y!r}")
-        point = self._domain.snap(arr)
-        self._X.append(point)
-        self._y.append(value)
+    def tell(self, x, y: float) -> Observation:
+        """Record that the objective at domain point ``x`` ``(d,)`` was ``y`` (a finite number);
+        returns the :class:`~learning.optimizer.Observation` (its ``to_json()`` is the history's
+        ``trial`` record)."""
+        obs = observation(self._domain, len(self._y), x, y, "BayesianOptimizer.tell")
+        self._X.append(obs.x)
+        self._y.append(obs.y)
         self._gp = None
-        record = {"event": "trial", "trial": len(self._y) - 1, "x": [float(v) for v in point], "y": value}
-        self._events.append(record)
-        return dict(record)
+        self._events.append(obs.to_json())
+        return obs
 
     def best_observed(self) -> tuple[np.ndarray, float]:
         """``(x (d,), y)`` of the least observed value (the earliest on ties)."""
         if not self._y:
             raise InputError("best_observed: no observations yet")
-        i = int(np.argmin(self._y))
+        i = best_index(self._y, self.direction)
         return self._X[i].copy(), float(self._y[i])
 
     # ------------------------------------------------------------------ second stage
@@ -460,7 +427,7 @@ def run_two_stage(objective: Callable[[np.ndarray], float], optimizer: BayesianO
             if callback is not None:
                 callback(optimizer.events[-1])
         x = optimizer.ask()
-        record = optimizer.tell(x, objective(x))
+        record = optimizer.tell(x, objective(x)).to_json()
         record["stage"] = _stage(record["trial"], optimizer.n_initial, n_first)
         record["best_y"] = optimizer.best_observed()[1]
         if callback is not None:

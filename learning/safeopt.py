@@ -34,62 +34,13 @@ from scipy.linalg import cho_solve, solve_triangular
 
 from graspchain.errors import GraspchainError, InputError
 from learning.domain import DiscreteDomain
+from learning.optimizer import MAXIMIZE, Observation, best_index, observation
 
 _CHUNK_ELEMENTS = 2_000_000  # candidate x unsafe-point entries per expander block
 
 
 class NoSafePointError(GraspchainError):
     """No point of the domain is known to be safe: safe optimisation cannot go on."""
-
-
-def rotation_domain() -> DiscreteDomain:
-    """The seed's domain (eq. 20) in metres: y in [0, 0.070], z in [0, 0.030], step 0.002 (36 x 16)."""
-    return DiscreteDomain.from_ranges([(0.0, 0.070, 0.002), (0.0, 0.030, 0.002)])
-
-
-def rotation_criterion(theta_rad: float) -> float:
-    """Eq. (11): ``J = 90 - |90 - theta|`` in degrees, for a rotation angle ``theta`` in radians."""
-    theta = float(np.degrees(theta_rad))
-    if not np.isfinite(theta):
-        raise InputError(f"rotation_criterion: expected a finite angle in radians, got {theta_rad!r}")
-    return 90.0 - abs(90.0 - theta)
-
-
-def rotation_stop(target: float = 90.0, tol: float = 5.0) -> Callable[[float], bool]:
-    """The seed's stopping rule as a callable: ``stop(J)`` is ``|J - target| < tol`` (degrees)."""
-    if not np.isfinite(target) or not np.isfinite(tol) or tol <= 0:
-        raise InputError(f"rotation_stop: expected a finite target and tol > 0, got {target!r}, {tol!r}")
-    return lambda value: abs(float(value) - float(target)) < float(tol)
-
-
-def initial_grasp_point(y_c: float, z_c: float, l_1: float, l_2: float,
-                        domain: DiscreteDomain | None = None) -> np.ndarray:
-    """Eqs. (18)-(19): ``a_1 = [y_c + (m - 1.5) l_m, z_c]``, ``m = argmax_{m in {1, 2}} |l_m|``.
-
-    Inputs (metres, in the coordinates of the rotation domain, from the side-camera image):
-    ``(y_c, z_c)`` the centroid of the object's silhouette; ``l_1 >= 0`` / ``l_2 >= 0`` its extent
-    from the centroid towards -y / +y. The point lies halfway between the centroid and the far
-    end of the longer side (never the centroid itself, which would not rotate the object). On a
-    tie ``m = 2`` (+y), which reproduces the seed's first point (52, 24) mm on its 70 mm box.
-
-    With ``domain`` the argmax runs over the sides whose point lies inside the domain (then
-    snapped to the nearest domain point): on an object longer than the domain, e.g. a 110 mm
-    sheet on the seed's 0-70 mm, the +y point (82 mm) is not a grasp point of the domain and
-    snapping it to the domain's edge would put it within 15 mm of the centre of mass, where the
-    rotation barely starts before the object slides out; the -y point (28 mm) is the eq. (18)
-    point of the same object. When neither side's point is inside, the argmax side's point is
-    snapped. Returns shape (2,).
-    """
-    vals = np.array([y_c, z_c, l_1, l_2], dtype=float)
-    if not np.all(np.isfinite(vals)) or l_1 < 0 or l_2 < 0:
-        raise InputError(f"initial_grasp_point: expected finite y_c, z_c and l_1, l_2 >= 0 (metres), "
-                         f"got {y_c!r}, {z_c!r}, {l_1!r}, {l_2!r}")
-    candidates = {1: np.array([y_c - 0.5 * l_1, z_c]), 2: np.array([y_c + 0.5 * l_2, z_c])}
-    order = [1, 2] if abs(l_1) > abs(l_2) else [2, 1]
-    if domain is None:
-        return candidates[order[0]]
-    inside = [m for m in order if np.all((domain.lower <= candidates[m]) & (candidates[m] <= domain.upper))]
-    return domain.snap(candidates[inside[0] if inside else order[0]])
 
 
 class _FixedGP:
@@ -117,7 +68,8 @@ class _FixedGP:
 
 
 class SafeBayesianOptimizer:
-    """Safe BO (maximisation) over ``domain`` with safety threshold ``safe_threshold`` (J_min).
+    """Safe BO (maximisation: ``direction`` is ``"maximize"``; the ask/tell convention of
+    :mod:`learning.optimizer`) over ``domain`` with safety threshold ``safe_threshold`` (J_min).
 
     ``initial_points``: (k, d) points (or one (d,) point) assumed safe, evaluated first.
     ``beta``: confidence multiplier (see ``confidence``; the seed: 60 used as printed);
@@ -125,6 +77,9 @@ class SafeBayesianOptimizer:
     0.00707 m); ``signal_std``: prior standard deviation of J (the seed: 1); ``noise_std``:
     observation noise standard deviation (the seed: 0.05).
     """
+
+    direction = MAXIMIZE
+    """The objective ``J`` is maximised; see :mod:`learning.optimizer`."""
 
     def __init__(self, domain: DiscreteDomain, safe_threshold: float, initial_points, *, beta: float = 2.0,
                  lengthscale, signal_std: float = 1.0, noise_std: float = 0.05, confidence: str = "beta",
@@ -172,18 +127,15 @@ class SafeBayesianOptimizer:
         self._upper = self._mu + self._c * np.sqrt(self._var)
 
     # ---- state -------------------------------------------------------------------------------
-    def tell(self, x, y: float) -> None:
-        """Record the observation ``y`` (J, noisy) at the domain point ``x`` (d,) and update the GP."""
-        x = np.asarray(x, dtype=float).ravel()
-        if not self.domain.contains(x):
-            raise InputError(f"SafeBayesianOptimizer.tell: {x.tolist()} is not a point of {self.domain!r}")
-        if not np.isfinite(y):
-            raise InputError(f"SafeBayesianOptimizer.tell: expected a finite observation, got {y!r}")
-        idx = self.domain.index_of(x)
+    def tell(self, x, y: float) -> Observation:
+        """Record the observation ``y`` (J, noisy; a finite number) at the domain point ``x`` (d,),
+        update the GP; returns the :class:`~learning.optimizer.Observation`."""
+        obs = observation(self.domain, len(self._y), x, y, "SafeBayesianOptimizer.tell")
+        idx = self.domain.index_of(obs.x)
         if idx in self._pending:
             self._pending.remove(idx)
         self._X_idx.append(idx)
-        self._y.append(float(y))
+        self._y.append(obs.y)
         X = self._points[self._X_idx]
         self._mu, self._var, self._V = self._gp.posterior(X, np.array(self._y), self._points)
         sd = np.sqrt(self._var)
@@ -191,6 +143,7 @@ class SafeBayesianOptimizer:
         if self.contained_intervals:
             lower, upper = np.maximum(self._lower, lower), np.minimum(self._upper, upper)
         self._lower, self._upper = lower, upper
+        return obs
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """``(l_n, u_n)`` over the flattened domain (C order), each (N,)."""
@@ -269,7 +222,7 @@ class SafeBayesianOptimizer:
         """The evaluated point with the largest observation and that observation."""
         if not self._y:
             raise InputError("SafeBayesianOptimizer.best_observed: nothing observed yet (call tell first)")
-        i = int(np.argmax(self._y))
+        i = best_index(self._y, self.direction)
         return self._points[self._X_idx[i]].copy(), float(self._y[i])
 
 
@@ -289,7 +242,7 @@ class SafeBOResult:
 
     @property
     def best(self) -> tuple[np.ndarray, float]:
-        i = int(np.argmax(self.values))
+        i = best_index(self.values, MAXIMIZE)
         return self.points[i], float(self.values[i])
 
 
@@ -297,7 +250,8 @@ def run_safe_bo(objective: Callable[[np.ndarray], float], optimizer: SafeBayesia
                 stop: Callable[[float], bool] | None = None) -> SafeBOResult:
     """Ask-evaluate-tell until ``stop(value)`` is true or ``max_trials`` evaluations were made.
 
-    ``objective(point (d,)) -> J``; ``stop``: e.g. :func:`rotation_stop` (``|J - 90| < 5``).
+    ``objective(point (d,)) -> J``; ``stop``: e.g. the rotation task's ``|J - 90| < 5``
+    (:func:`grasping.sheet.rotation_domain.rotation_stop`).
     """
     if not isinstance(max_trials, (int, np.integer)) or max_trials < 1:
         raise InputError(f"run_safe_bo: max_trials must be a positive integer, got {max_trials!r}")
