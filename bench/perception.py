@@ -216,7 +216,8 @@ def evaluate(data: Path, limit: int | None, progress: bool, extrinsics: bool = T
             if not evaluable[j]:
                 continue
             counts["tp"] += 1
-            g, p = objs[j], dets[i].data if extrinsics else to_world(dets[i].data, an, cam.R, cam.t)
+            p = dets[i].observation.to_json()  # scored as the infer JSON reports it
+            g, p = objs[j], p if extrinsics else to_world(p, an, cam.R, cam.t)
             counts["cls_n"] += 1
             counts["cls_ok"] += int(g["class"] == p["class"])
             key = f"{g['class']}->{p['class']}"

@@ -93,7 +93,7 @@ def _has_infer() -> bool:
 def _infer_in_process(folder: Path) -> dict:
     import numpy as np
 
-    from grasping.chain import add_plans
+    from grasping.chain import infer_json
     from perception import io as pio
     from perception.pipeline import analyse
 
@@ -103,9 +103,9 @@ def _infer_in_process(folder: Path) -> dict:
     perceive, plans = [], []
     for _ in range(5):
         t0 = time.perf_counter()
-        result = analyse(rgb, depth, cam.K, cam.R, cam.t).to_json()
+        analysis = analyse(rgb, depth, cam.K, cam.R, cam.t)
         t1 = time.perf_counter()
-        add_plans(result)
+        infer_json(analysis.frame, analysis.objects)
         perceive.append(t1 - t0)
         plans.append(time.perf_counter() - t1)
     return {"infer_perception_ms_median": round(1000 * float(np.median(perceive)), 1),

@@ -15,31 +15,29 @@ view): ``"grasp": {"model": "ae-grnn", "close_distance_m", "features_dim", "epsi
 "model_dir"}`` (:func:`grasping.sheet.models.grasp_block`). Without it sheets get no ``grasp`` block.
 
 Models load once per process from ``trained/`` (or the paths given); everything here reads only
-the perception result.
+the perception result (:mod:`perception.observations`, validated where perception made it).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 from graspchain.errors import InputError
 from graspchain.paths import TRAINED_DIR
+from perception.observations import Bottle, Observation, Sheet
 
 TRAINED = TRAINED_DIR
 GLOBAL_BO = TRAINED_DIR / "global-bo.npz"
 
 
-def bottle_grasp(bottle: dict, model: str | Path = GLOBAL_BO) -> dict:
+def bottle_grasp(bottle: Bottle, model: str | Path = GLOBAL_BO) -> dict:
     """The ``"grasp"`` block for one perceived bottle (see the module docstring): the same
     policy the seed-001 validation measures (:func:`grasping.pour.policy.grasp_block`: the robust
     choice of the global model at the perceived radius, read to 0.5 mm)."""
     from grasping.pour.policy import grasp_block
 
-    radius, height = bottle.get("grasp_radius_m"), bottle.get("grasp_height_m")
-    if not isinstance(radius, (int, float)) or not radius > 0 or not isinstance(height, (int, float)):
-        raise InputError(f"bottle {bottle.get('id')}: expected a positive grasp_radius_m and a grasp_height_m, "
-                         f"got {radius!r} and {height!r}")
-    block = grasp_block({"grasp_radius_m": float(radius), "grasp_height_m": float(height)}, str(model))
+    block = grasp_block(bottle, str(model))
     return {"model": "global-bo", **{k: round(float(block[k]), 4) for k in ("thumb_rad", "index_rad", "mrl_rad",
                                                                             "height_offset_m")},
             "grasp_height_m": round(float(block["grasp_height_m"]), 5),
@@ -47,39 +45,42 @@ def bottle_grasp(bottle: dict, model: str | Path = GLOBAL_BO) -> dict:
             "penalty_std": round(float(block["penalty_std"]), 2)}
 
 
-def bottle_impedance(bottle: dict, model: str | Path | None = None) -> dict:
+def bottle_impedance(bottle: Bottle, model: str | Path | None = None) -> dict:
     """The ``"impedance"`` block for one perceived bottle: rest lengths from the grasp radius."""
     from grasping.stability.impedance_plan import DEFAULT_MODEL, plan_impedance
 
-    return plan_impedance(float(bottle["grasp_radius_m"]), float(bottle["height_m"]), model=str(model or DEFAULT_MODEL))
+    return plan_impedance(bottle.grasp_radius_m, bottle.height_m, model=str(model or DEFAULT_MODEL))
 
 
-def add_plans(result: dict, *, global_model: str | Path = GLOBAL_BO, stability_model: str | Path | None = None,
-              sheet_back_image=None, sheet_models: str | Path | None = None) -> dict:
-    """Add the ``grasp`` and ``impedance`` blocks to every bottle of an ``infer`` result (in place,
-    and returned). Model files are loaded (and checked) first: a missing or corrupt one raises
+def infer_json(frame: str, objects: Sequence[Observation], *, global_model: str | Path = GLOBAL_BO,
+               stability_model: str | Path | None = None, sheet_back_image=None,
+               sheet_models: str | Path | None = None) -> dict:
+    """The ``graspchain infer`` JSON: ``{"frame", "objects"}`` with every object's entry
+    (:meth:`~perception.observations.Bottle.to_json` etc.) followed by its blocks (the module
+    docstring). Model files are loaded (and checked) first: a missing or corrupt one raises
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
     from grasping.stability.impedance_plan import DEFAULT_MODEL, load_pipeline
     from grasping.pour.policy import load_global_model
 
-    sheets = [o for o in result.get("objects", []) if o.get("class") == "sheet"]
-    if sheets and sheet_back_image is not None:
+    entries = [obj.to_json() for obj in objects]
+    if sheet_back_image is not None and any(isinstance(obj, Sheet) for obj in objects):
         from grasping.sheet.models import DEFAULT_DIR, grasp_block
 
         block = grasp_block(sheet_back_image, folder=sheet_models or DEFAULT_DIR)
-        for obj in sheets:
-            obj["grasp"] = dict(block)
-    bottles = [o for o in result.get("objects", []) if o.get("class") == "bottle"]
-    if not bottles:
-        return result
-    load_global_model(str(global_model))
-    load_pipeline(str(stability_model or DEFAULT_MODEL))
-    for obj in bottles:
+        for obj, entry in zip(objects, entries):
+            if isinstance(obj, Sheet):
+                entry["grasp"] = dict(block)
+    if any(isinstance(obj, Bottle) for obj in objects):
+        load_global_model(str(global_model))
+        load_pipeline(str(stability_model or DEFAULT_MODEL))
+    for obj, entry in zip(objects, entries):
+        if not isinstance(obj, Bottle):
+            continue
         for key, planner in (("grasp", lambda o: bottle_grasp(o, global_model)),
                              ("impedance", lambda o: bottle_impedance(o, stability_model))):
             try:
-                obj[key] = planner(obj)
+                entry[key] = planner(obj)
             except InputError as exc:
-                obj[key] = {"error": str(exc)}
-    return result
+                entry[key] = {"error": str(exc)}
+    return {"frame": frame, "objects": entries}

@@ -37,6 +37,7 @@ import numpy as np
 from graspchain.errors import InputError, PerceptionError
 from graspchain.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from grasping.dataset import bop
+from perception.observations import Bottle, Observation, Sheet
 from sim.depth_sensor import PRESETS as CAMERA_PRESETS
 from sim.scene import CameraRanges, ObjectGroup, SceneConfig, build_scene, sample_scene, sample_view, settle
 from sim.world import World
@@ -109,22 +110,21 @@ def _truth(rendered: RenderedScene) -> dict:
     return out
 
 
-def _pick(objects: list[dict], cls: str) -> dict | None:
-    found = [o for o in objects if o.get("class") == cls]
-    return max(found, key=lambda o: o.get("score", 0.0)) if found else None
+def _pick(objects: list[Observation], kind: type) -> Bottle | Sheet | None:
+    """The best-scoring perceived object of class ``kind`` (``Bottle`` or ``Sheet``), if any."""
+    found = [o for o in objects if isinstance(o, kind)]
+    return max(found, key=lambda o: o.score) if found else None
 
 
 # -- the parts ----------------------------------------------------------------------------------------
-def pour_part(bottle: dict, truth: dict, seed: int) -> dict:
+def pour_part(bottle: Bottle, block: dict, truth: dict, seed: int) -> dict:
     """The Hey-5 pour at the perceived target with the ``grasp`` block's actuator targets."""
     from sim.objects.squeezable import squeezable
     from sim.tasks.pour import GraspParams, GraspTarget, PourConfig, run_trial
 
-    block = bottle["grasp"]
     if "error" in block:
         return {"skipped": block["error"]}
-    target = GraspTarget(tuple(float(v) for v in bottle["position_m"]), float(bottle["grasp_height_m"]),
-                         float(bottle["grasp_radius_m"]))
+    target = GraspTarget(bottle.position_m, bottle.grasp_height_m, bottle.grasp_radius_m)
     theta = GraspParams.from_array([block["thumb_rad"], block["index_rad"], block["mrl_rad"], block["height_offset_m"]])
     x, y = truth["position_m"][:2]
     result = run_trial(squeezable(DEMO_BOTTLE), (x, y, 0.0), target, theta, PourConfig(), yaw=truth["yaw_rad"],
@@ -154,14 +154,14 @@ def _hold_while_filling(setup, pipeline, rate_kgps: float, full_kg: float, slip_
                       "K_npm": rec.arrays["K"].mean(axis=1).tolist() if rec.n else []}}
 
 
-def impedance_part(bottle: dict, seed: int, rate_kgps: float, up_to_kg: float = 0.2) -> dict:
-    """The impedance hand holds the empty bottle at the planned stiffness while liquid is added,
-    with and without the GMM's monitoring and adaptation."""
+def impedance_part(block: dict, seed: int, rate_kgps: float, up_to_kg: float = 0.2) -> dict:
+    """The impedance hand holds the empty bottle at the planned stiffness (the bottle's
+    ``impedance`` block) while liquid is added, with and without the GMM's monitoring and
+    adaptation."""
     from grasping.stability.impedance_plan import DEFAULT_MODEL, load_pipeline
     from sim.tasks.impedance_grasp import GraspSetup
     from sim.objects import get
 
-    block = bottle["impedance"]
     if "error" in block:
         return {"skipped": block["error"]}
     spec = get(DEMO_BOTTLE)
@@ -216,15 +216,17 @@ def run_demo(out: str | Path, seed: int = DEFAULT_SEED, parts=PARTS, liquid_rate
     say(f"scene (seed {seed}): {truth['bottle']['name']}, {truth['sheet']['name']}; camera {rendered.preset}")
 
     t0 = time.perf_counter()
-    infer = _perceive(rendered, folder, paths)
+    objects, infer = _perceive(folder, paths)
     timings["perceive_and_plan_s"] = time.perf_counter() - t0
-    bottle, sheet = _pick(infer["objects"], "bottle"), _pick(infer["objects"], "sheet")
+    bottle, sheet = _pick(objects, Bottle), _pick(objects, Sheet)
+    blocks = infer["objects"][bottle.id] if bottle else {}  # ids are the objects' indices
     say(f"perceived: {len(infer['objects'])} objects ({'bottle' if bottle else 'no bottle'}, "
         f"{'sheet' if sheet else 'no sheet'})")
 
     achieved: dict = {}
-    runners = {"pour": lambda: pour_part(bottle, truth["bottle"], seed) if bottle else {"skipped": "no bottle seen"},
-               "impedance": lambda: impedance_part(bottle, seed, liquid_rate_kgps) if bottle
+    runners = {"pour": lambda: pour_part(bottle, blocks["grasp"], truth["bottle"], seed) if bottle
+               else {"skipped": "no bottle seen"},
+               "impedance": lambda: impedance_part(blocks["impedance"], seed, liquid_rate_kgps) if bottle
                else {"skipped": "no bottle seen"},
                "sheet": lambda: sheet_part(seed)}
     for name in parts:
@@ -244,11 +246,12 @@ def run_demo(out: str | Path, seed: int = DEFAULT_SEED, parts=PARTS, liquid_rate
     return result
 
 
-def _perceive(rendered: RenderedScene, folder: Path, paths: dict) -> dict:
-    """``graspchain infer`` on the files just written (read back: the chain sees only them)."""
+def _perceive(folder: Path, paths: dict) -> tuple[list[Observation], dict]:
+    """``graspchain infer`` on the files just written (read back: the chain sees only them):
+    the perceived objects and the infer JSON (with the chain's blocks)."""
     import cv2
 
-    from grasping.chain import add_plans
+    from grasping.chain import infer_json
     from perception import io as pio
     from perception.overlay import draw
     from perception.pipeline import analyse
@@ -260,10 +263,10 @@ def _perceive(rendered: RenderedScene, folder: Path, paths: dict) -> dict:
         analysis = analyse(rgb, pio.depth_to_metres(depth, camera.depth_scale), camera.K, camera.R, camera.t)
     except PerceptionError as exc:
         raise exc.with_source(str(paths["depth"])) from None
-    result = add_plans(analysis.to_json())
+    result = infer_json(analysis.frame, analysis.objects)
     ok, buf = cv2.imencode(".png", cv2.cvtColor(draw(rgb, analysis), cv2.COLOR_RGB2BGR))
     atomic_write_bytes(folder / "overlay.png", buf.tobytes())
-    return result
+    return analysis.objects, result
 
 
 def without_traces(result: dict) -> dict:

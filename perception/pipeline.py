@@ -1,10 +1,13 @@
-"""``perceive(rgb, depth, K, R=None, t=None) -> dict``: one RGBD image to objects and geometry.
+"""``analyse(rgb, depth, K, R=None, t=None) -> Analysis``: one RGBD image to objects and geometry.
 
 Stages: back-projection (:mod:`perception.pointcloud`), table plane and noise model
 (:mod:`perception.plane`), instances (:mod:`perception.instances`), class
 (:mod:`perception.classify`), then geometry (:mod:`perception.bottle`,
-:mod:`perception.sheet`). The returned dict is the JSON contract documented in
-``docs/perception.md``; :func:`analyse` also keeps masks and drawing geometry for the overlay.
+:mod:`perception.sheet`). Each object is a validated :mod:`perception.observations` dataclass
+(:class:`~perception.observations.Bottle`, :class:`~perception.observations.Sheet`,
+:class:`~perception.observations.Other`); :meth:`Analysis.to_json` (and :func:`perceive`) give
+the JSON contract documented in ``docs/perception.md``; :func:`analyse` also keeps masks and
+drawing geometry for the overlay.
 
 Frames: with extrinsics (``x_cam = R x_world + t``, metres) every output is in the world frame
 (z up; the table height comes from the fit, not from an assumption); without them, in the
@@ -14,15 +17,17 @@ projected onto the table.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
-from graspchain.errors import InputError
+from graspchain.errors import FieldError, InputError
 from perception.bottle import fit_revolution, grasp_point, smooth_profile
 from perception.classify import SHEET_MAX_HEIGHT_M, classify, is_round, neck_ratio
 from perception.instances import Segmentation, segment
+from perception.observations import Bottle, Observation, Other, Sheet
 from perception.plane import Plane, TableFrame, check_view, fit_table_plane
 from perception.pointcloud import frame_to_camera, pixel_rays, project, ray_lengths
 from perception.sheet import fit_sheet, thickness
@@ -38,11 +43,11 @@ DECIMALS = 6
 
 @dataclass
 class Detection:
-    """One object: its JSON entry (``data``), image mask (H, W) bool and drawing geometry in
-    the output frame (``axis_line`` (2, 3) base and top, ``grasp_ring`` (n, 3), ``corners``
-    (4, 3))."""
+    """One object: what was perceived (``observation``), its image mask (H, W) bool and drawing
+    geometry in the output frame (``axis_line`` (2, 3) base and top, ``grasp_ring`` (n, 3),
+    ``corners`` (4, 3))."""
 
-    data: dict
+    observation: Observation
     mask: np.ndarray
     drawing: dict = field(default_factory=dict)
 
@@ -60,8 +65,13 @@ class Analysis:
     R: np.ndarray | None
     t: np.ndarray | None
 
+    @property
+    def objects(self) -> list[Observation]:
+        """The perceived objects, numbered from left to right in the image (their ``id``)."""
+        return [d.observation for d in self.detections]
+
     def to_json(self) -> dict:
-        return {"frame": self.frame, "objects": [d.data for d in self.detections]}
+        return {"frame": self.frame, "objects": [d.observation.to_json() for d in self.detections]}
 
     def to_pixels(self, points_out: np.ndarray) -> np.ndarray:
         """Pixel coordinates (n, 2) of output-frame points (n, 3)."""
@@ -92,17 +102,6 @@ def _round(v) -> list | float:
     if np.ndim(v) == 0:
         return round(float(v), DECIMALS)
     return [round(float(x), DECIMALS) for x in np.ravel(v)]
-
-
-def _finite(data: dict) -> bool:
-    """Every number of a JSON entry is finite (a degenerate fit is dropped, not reported)."""
-    values = []
-    for v in data.values():
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
-            values.append(v)
-        elif isinstance(v, list):
-            values.extend(np.ravel(np.asarray(v, dtype=float)))
-    return bool(np.all(np.isfinite(values)))
 
 
 def _yaw_out(table: TableFrame, yaw_table: float, world: bool) -> float:
@@ -163,12 +162,15 @@ def analyse(rgb, depth, K, R=None, t=None, seed: int = 0) -> Analysis:
     found = []
     for k in range(1, seg.count + 1):
         idx = np.sort(order[bounds[k]:bounds[k + 1]])
-        det = _describe(scene, seg.labels == k, idx)
-        if det is not None and _finite(det.data):
+        try:
+            det = _describe(scene, seg.labels == k, idx)
+        except FieldError:  # a degenerate fit (non-finite or non-positive geometry) is dropped, not reported
+            det = None
+        if det is not None:
             found.append((float(np.mean(idx % W)), det))
     found.sort(key=lambda fd: fd[0])
     for i, (_, det) in enumerate(found):
-        det.data["id"] = i
+        det.observation = dataclasses.replace(det.observation, id=i)
         analysis.detections.append(det)
     return analysis
 
@@ -235,21 +237,20 @@ def _describe(sc: _Scene, mask: np.ndarray, idx: np.ndarray) -> Detection | None
                    for z, r in zip(zs, np.interp(zs, rev.heights, r_s))]
         base = table.from_table([*rev.centre, 0.0])
         score = penalty * rev.inlier_fraction * (1.0 if neck_ratio(rev) < 0.6 else 0.8)
-        data = {"id": 0, "class": "bottle", "score": round(float(score), 3), "position_m": _round(base),
-                "axis": _round(plane.normal), "height_m": _round(rev.height), "max_radius_m": _round(r_max),
-                "grasp_radius_m": _round(rg), "grasp_height_m": _round(hg), "radius_profile_m": profile}
+        obs = Bottle(id=0, score=round(float(score), 3), position_m=_round(base), axis=_round(plane.normal),
+                     height_m=_round(rev.height), max_radius_m=_round(r_max), grasp_radius_m=_round(rg),
+                     grasp_height_m=_round(hg), radius_profile_m=profile)
         ang = np.linspace(0, 2 * np.pi, 33)
         ring = np.c_[rev.centre[0] + rg * np.cos(ang), rev.centre[1] + rg * np.sin(ang), np.full(33, hg)]
         drawing = {"axis_line": table.from_table([[*rev.centre, 0.0], [*rev.centre, rev.height]]),
                    "grasp_ring": table.from_table(ring)}
-        return Detection(data, mask, drawing)
+        return Detection(obs, mask, drawing)
     if is_round(rev):
         centre = rev.centre
     else:  # a box: the middle of its top face
         high = P[:, 2] > top - max(0.005, 3.0 * float(np.median(sigma_h)))
         centre = np.median(P[high, :2], axis=0) if high.sum() >= 10 else np.median(P[:, :2], axis=0)
-    data = {"id": 0, "class": "other", "position_m": _round(table.from_table([*centre, 0.0]))}
-    return Detection(data, mask, {})
+    return Detection(Other(id=0, position_m=_round(table.from_table([*centre, 0.0]))), mask, {})
 
 
 def _sheet(sc: _Scene, mask: np.ndarray, penalty: float) -> Detection | None:
@@ -260,8 +261,8 @@ def _sheet(sc: _Scene, mask: np.ndarray, penalty: float) -> Detection | None:
     if fit is None or fit.length * fit.width < MIN_SHEET_AREA_M2:
         return None
     centre = table.from_table([*fit.centre, top / 2])
-    data = {"id": 0, "class": "sheet", "score": round(penalty * fit.fill, 3), "center_m": _round(centre),
-            "yaw_rad": _round(_yaw_out(table, fit.yaw, sc.world)),
-            "size_m": _round([fit.length, fit.width, thick]), "thickness_is_upper_bound": bound}
+    obs = Sheet(id=0, score=round(penalty * fit.fill, 3), center_m=_round(centre),
+                yaw_rad=_round(_yaw_out(table, fit.yaw, sc.world)), size_m=_round([fit.length, fit.width, thick]),
+                thickness_is_upper_bound=bound)
     corners = table.from_table(np.c_[fit.corners, np.full(4, top)])
-    return Detection(data, mask, {"corners": corners})
+    return Detection(obs, mask, {"corners": corners})

@@ -81,13 +81,14 @@ def _infer(args: argparse.Namespace) -> int:
         analysis = analyse(rgb, pio.depth_to_metres(depth, camera.depth_scale), camera.K, camera.R, camera.t)
     except InputError as exc:
         raise exc.with_source(str(depth_path)) from None
-    result = analysis.to_json()
-    if not args.no_plans:
-        from grasping.chain import GLOBAL_BO, add_plans
+    if args.no_plans:
+        result = analysis.to_json()
+    else:
+        from grasping.chain import GLOBAL_BO, infer_json
 
         back = pio.read_gray(args.sheet_back_image, "sheet back image", (256, 192)) if args.sheet_back_image else None
-        add_plans(result, global_model=args.global_model or GLOBAL_BO, stability_model=args.stability_model,
-                  sheet_back_image=back)
+        result = infer_json(analysis.frame, analysis.objects, global_model=args.global_model or GLOBAL_BO,
+                            stability_model=args.stability_model, sheet_back_image=back)
     try:
         if args.out:
             atomic_write_json(args.out, result)

@@ -25,6 +25,7 @@ import numpy as np
 from graspchain.config import require
 from graspchain.errors import PerceptionError
 from grasping.pour.policy import grasp_block
+from perception.observations import Bottle, Observation
 from perception.pipeline import analyse
 from sim.camera import Camera, Light, orbit_pose
 from sim.depth_sensor import camera_preset
@@ -74,19 +75,19 @@ def placement(position_xy, seed: int, config: EpisodeConfig = EpisodeConfig()) -
                      float(rng.uniform(0, 2 * np.pi)))
 
 
-def _bottle_detection(objects: list[dict], near_xy) -> dict:
-    bottles = [o for o in objects if o.get("class") == "bottle"]
+def _bottle_detection(objects: list[Observation], near_xy) -> Bottle:
+    bottles = [o for o in objects if isinstance(o, Bottle)]
     if not bottles:
-        raise PerceptionError(f"no bottle found in the image (found classes {[o.get('class') for o in objects]})")
-    return min(bottles, key=lambda o: float(np.hypot(o["position_m"][0] - near_xy[0], o["position_m"][1] - near_xy[1])))
+        raise PerceptionError(f"no bottle found in the image (found classes {[o.kind for o in objects]})")
+    return min(bottles, key=lambda o: float(np.hypot(o.position_m[0] - near_xy[0], o.position_m[1] - near_xy[1])))
 
 
 def observe(bottle: SqueezableBottle, place: Placement, seed: int,
-            config: EpisodeConfig = EpisodeConfig(), aim_xy=None) -> tuple[GraspTarget, dict]:
+            config: EpisodeConfig = EpisodeConfig(), aim_xy=None) -> tuple[GraspTarget, Bottle]:
     """Build the scene, render one RGBD image and perceive the bottle.
 
     The camera looks at ``aim_xy`` (default: the nominal table point the bottle was put at, not
-    its true position); returns the grasp target and perception's JSON entry for the bottle.
+    its true position); returns the grasp target and the perceived bottle.
     """
     rng = np.random.default_rng([int(seed), 13])
     preset = camera_preset(config.camera_preset)
@@ -100,10 +101,8 @@ def observe(bottle: SqueezableBottle, place: Placement, seed: int,
                           np.radians(config.camera_elevation_deg) + rng.uniform(-jit, jit), rng.uniform(-jit, jit))
         frame = Camera(preset.intrinsics, R, t).render(world.bullet, Light())
     depth = preset.noise.apply(frame.depth, rng)
-    objects = analyse(frame.rgb, depth, preset.intrinsics.K, R, t, seed=int(seed)).to_json()["objects"]
-    det = _bottle_detection(objects, aim)
-    target = GraspTarget(tuple(float(v) for v in det["position_m"]), float(det["grasp_height_m"]),
-                         float(det["grasp_radius_m"]))
+    det = _bottle_detection(analyse(frame.rgb, depth, preset.intrinsics.K, R, t, seed=int(seed)).objects, aim)
+    target = GraspTarget(det.position_m, det.grasp_height_m, det.grasp_radius_m)
     return target, det
 
 
@@ -138,7 +137,7 @@ def run_episode(ep: Episode, config: EpisodeConfig = EpisodeConfig()) -> dict:
         theta = np.asarray(ep.theta, dtype=float)
     else:
         require(ep.model is not None, "model", "a theta or a model path", None)
-        block = grasp_block({"grasp_radius_m": target.radius_m, "grasp_height_m": target.grasp_height_m}, ep.model)
+        block = grasp_block(det, ep.model)
         theta = np.array([block["thumb_rad"], block["index_rad"], block["mrl_rad"], block["height_offset_m"]])
         rec["predicted_penalty"], rec["penalty_std"] = block["predicted_penalty"], block["penalty_std"]
     rec["theta"] = [float(v) for v in theta]

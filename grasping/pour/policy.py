@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from graspchain.errors import InputError
 from graspchain.paths import TRAINED_DIR
+from perception.observations import Bottle
 
 DEFAULT_MODEL = TRAINED_DIR / "global-bo.npz"
 ROBUST_KAPPA = 1.0
@@ -50,9 +49,9 @@ def _choice_table(model_path: str) -> dict | None:
     return _TABLES[model_path]
 
 
-def grasp_block(perceived_bottle: dict, model=None) -> dict:
-    """The grasp the global model proposes for a perceived bottle (perception's JSON entry:
-    ``grasp_radius_m`` and ``grasp_height_m``, m above the bottle's base).
+def grasp_block(bottle: Bottle, model=None) -> dict:
+    """The grasp the global model proposes for a perceived bottle (its ``grasp_radius_m`` and
+    ``grasp_height_m``, m above the bottle's base; validated where perception made it).
 
     ``model``: a global-model path (``.npz``; default ``trained/global-bo.npz``). Returns
     ``{"model", "thumb_rad", "index_rad", "mrl_rad", "height_offset_m", "grasp_height_m",
@@ -61,16 +60,10 @@ def grasp_block(perceived_bottle: dict, model=None) -> dict:
     the base), with the model's predicted penalty and its standard deviation there. The radius
     is read to :data:`RADIUS_QUANTUM_M`.
     """
-    if not isinstance(perceived_bottle, dict):
-        raise InputError(f"grasp_block: expected a perceived bottle object, got {type(perceived_bottle).__name__}")
-    values = {}
-    for key in ("grasp_radius_m", "grasp_height_m"):
-        v = perceived_bottle.get(key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
-            raise InputError(f"grasp_block: field {key!r}: expected a positive number of metres, got {v!r}")
-        values[key] = float(v)
+    if not isinstance(bottle, Bottle):
+        raise InputError(f"grasp_block: expected a perceived Bottle, got {type(bottle).__name__}")
     path = str(DEFAULT_MODEL if model is None else model)
-    radius = round(round(values["grasp_radius_m"] / RADIUS_QUANTUM_M) * RADIUS_QUANTUM_M, 6)
+    radius = round(round(bottle.grasp_radius_m / RADIUS_QUANTUM_M) * RADIUS_QUANTUM_M, 6)
     if (path, radius) not in _CHOICES:
         table = _choice_table(path)
         _CHOICES[(path, radius)] = (table[radius] if table and radius in table
@@ -78,5 +71,5 @@ def grasp_block(perceived_bottle: dict, model=None) -> dict:
     theta, pred, std = _CHOICES[(path, radius)]
     name = "global-bo" if model is None else Path(path).stem
     return {"model": name, "thumb_rad": float(theta[0]), "index_rad": float(theta[1]), "mrl_rad": float(theta[2]),
-            "height_offset_m": float(theta[3]), "grasp_height_m": values["grasp_height_m"] + float(theta[3]),
+            "height_offset_m": float(theta[3]), "grasp_height_m": bottle.grasp_height_m + float(theta[3]),
             "predicted_penalty": float(pred), "penalty_std": float(std)}

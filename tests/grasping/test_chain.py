@@ -3,14 +3,16 @@ import shutil
 import pytest
 
 from graspchain.errors import ModelFileError
-from grasping.chain import GLOBAL_BO, add_plans, bottle_grasp
+from grasping.chain import GLOBAL_BO, bottle_grasp, infer_json
+from perception.observations import Other, Sheet
+from tests.perception.conftest import perceived_bottle
 
-BOTTLE = {"id": 0, "class": "bottle", "grasp_radius_m": 0.03, "grasp_height_m": 0.1, "height_m": 0.21,
-          "position_m": [0, 0, 0]}
+SHEET = Sheet(id=1, score=0.9, center_m=(0.1, 0.0, 0.001), yaw_rad=0.3, size_m=(0.09, 0.05, 0.002),
+              thickness_is_upper_bound=False)
 
 
 def test_grasp_block_inside_table_1():
-    block = bottle_grasp(dict(BOTTLE))
+    block = bottle_grasp(perceived_bottle())
     assert block["model"] == "global-bo"
     assert 0 <= block["thumb_rad"] <= 6.1 and 0 <= block["index_rad"] <= 6.7 and 0 <= block["mrl_rad"] <= 9.1
     assert -0.015 - 1e-9 <= block["height_offset_m"] <= 0.015 + 1e-9
@@ -18,14 +20,19 @@ def test_grasp_block_inside_table_1():
     assert block["penalty_std"] >= 0
 
 
-def test_add_plans_fills_bottles_only_and_reports_bad_geometry():
-    result = {"frame": "world", "objects": [dict(BOTTLE), {"id": 1, "class": "sheet"},
-                                            dict(BOTTLE, id=2, grasp_radius_m=-1.0)]}
-    add_plans(result)
-    first, sheet, odd = result["objects"]
+def test_infer_json_fills_bottles_only_and_reports_bad_geometry():
+    """Perception's entries first (unchanged), then the blocks; a bottle lower than the tripod's
+    fingertips gets an impedance error block, not an exception."""
+    objects = [perceived_bottle(), SHEET, perceived_bottle(id=2, height_m=0.01, grasp_height_m=0.005),
+               Other(id=3, position_m=(0.2, 0.0, 0.0))]
+    result = infer_json("world", objects)
+    assert result["frame"] == "world"
+    first, sheet, low, other = result["objects"]
+    assert list(first)[:-2] == list(objects[0].to_json()) and list(first)[-2:] == ["grasp", "impedance"]
     assert first["grasp"]["model"] == "global-bo" and first["impedance"]["model"] == "gmm-stability"
     assert len(first["impedance"]["rest_length_m"]) == 3 and len(first["impedance"]["stiffness"]) == 3
-    assert "grasp" not in sheet and "error" in odd["grasp"]
+    assert sheet == SHEET.to_json() and other == objects[3].to_json()
+    assert low["grasp"]["model"] == "global-bo" and "error" in low["impedance"]
 
 
 def test_corrupt_model_is_refused(tmp_path):
@@ -36,4 +43,4 @@ def test_corrupt_model_is_refused(tmp_path):
     data[len(data) // 2] ^= 0xFF
     bad.write_bytes(bytes(data))
     with pytest.raises(ModelFileError, match="sha256"):
-        add_plans({"objects": [dict(BOTTLE)]}, global_model=bad)
+        infer_json("world", [perceived_bottle()], global_model=bad)

@@ -75,3 +75,15 @@ def render_scene(objects, distance=0.8, elevation_deg=50.0, azimuth_deg=10.0, ta
 @pytest.fixture(scope="session")
 def render():
     return render_scene
+
+
+def perceived_bottle(grasp_radius_m: float = 0.03, grasp_height_m: float = 0.1, height_m: float = 0.21,
+                     **fields):
+    """A :class:`perception.observations.Bottle` as perception would report it (for the chain's
+    and the policy's tests): upright at the origin, a straight 5 mm profile."""
+    from perception.observations import Bottle
+
+    values = dict(id=0, score=1.0, position_m=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), height_m=height_m,
+                  max_radius_m=max(grasp_radius_m, 0.03), grasp_radius_m=grasp_radius_m, grasp_height_m=grasp_height_m,
+                  radius_profile_m=((0.005, grasp_radius_m), (0.01, grasp_radius_m)))
+    return Bottle(**{**values, **fields})

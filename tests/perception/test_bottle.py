@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from perception.bottle import fit_circle, fit_revolution, grasp_point, smooth_profile
+from perception.observations import Bottle
 from perception.pipeline import analyse
 
 
@@ -89,17 +90,17 @@ def test_radius_profile_of_a_rendered_bottle(render):
     spec = get("bottle-a")  # waisted: 34 mm body, 26.5 mm waist at 95 mm, 13.5 mm neck
     scene = render([(spec, (0.02, 0.03), 0.4, (0.3, 0.6, 0.9, 1.0))], distance=0.7, elevation_deg=45.0, seed=3)
     an = analyse(scene.rgb, scene.depth, scene.K, scene.R, scene.t)
-    bottles = [d.data for d in an.detections if d.data["class"] == "bottle"]
+    bottles = [o for o in an.objects if isinstance(o, Bottle)]
     assert len(bottles) == 1
     b = bottles[0]
-    prof = np.asarray(b["radius_profile_m"])
+    prof = np.asarray(b.radius_profile_m)
     body = (prof[:, 0] > 0.1 * spec.height_m) & (prof[:, 0] < 0.85 * spec.height_m)
     err = np.abs(prof[body, 1] - spec.radius_at(prof[body, 0]))
     assert np.median(err) < 0.0006 and err.max() < 0.003
     ref_h, ref_r = spec.grasp_point()
-    assert abs(b["grasp_radius_m"] - ref_r) < 0.001
-    assert abs(b["grasp_height_m"] - ref_h) < 0.01
-    assert abs(b["max_radius_m"] - spec.max_radius()) < 0.001
-    assert abs(b["height_m"] - spec.height_m) < 0.003
-    assert np.linalg.norm(np.asarray(b["position_m"][:2]) - [0.02, 0.03]) < 0.002
-    assert abs(b["position_m"][2]) < 0.002 and b["axis"][2] > 0.9999
+    assert abs(b.grasp_radius_m - ref_r) < 0.001
+    assert abs(b.grasp_height_m - ref_h) < 0.01
+    assert abs(b.max_radius_m - spec.max_radius()) < 0.001
+    assert abs(b.height_m - spec.height_m) < 0.003
+    assert np.linalg.norm(np.asarray(b.position_m[:2]) - [0.02, 0.03]) < 0.002
+    assert abs(b.position_m[2]) < 0.002 and b.axis[2] > 0.9999

@@ -5,6 +5,7 @@ import pytest
 
 from perception.bottle import Revolution
 from perception.classify import classify, neck_ratio
+from perception.observations import Other
 from perception.pipeline import analyse
 
 
@@ -43,7 +44,7 @@ def test_rendered_objects_get_their_classes(four):
     expected = {"bottle-d": "bottle", "cola-can": "other", "box": "other", "ptp-sheet": "sheet"}
     for (spec, *_), gt in zip(objs, scene.visible):
         det = max(an.detections, key=lambda d: (d.mask & gt).sum())
-        assert det.data["class"] == expected[spec.name], spec.name
-    others = [d.data for d in an.detections if d.data["class"] == "other"]
-    for d, (x, y) in zip(sorted(others, key=lambda o: o["position_m"][0]), [(0.0, 0.08), (0.12, 0.02)]):
-        assert np.hypot(d["position_m"][0] - x, d["position_m"][1] - y) < 0.005
+        assert det.observation.kind == expected[spec.name], spec.name
+    others = [o for o in an.objects if isinstance(o, Other)]
+    for d, (x, y) in zip(sorted(others, key=lambda o: o.position_m[0]), [(0.0, 0.08), (0.12, 0.02)]):
+        assert np.hypot(d.position_m[0] - x, d.position_m[1] - y) < 0.005

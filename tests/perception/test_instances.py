@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from perception.instances import colour_mask
+from perception.observations import Bottle, Sheet
 from perception.pipeline import analyse
 
 
@@ -56,7 +57,7 @@ def test_business_card_is_found_by_colour(render):
         an.segmentation.raised[scene.visible[0]].mean() < 0.05  # invisible in depth
     assert len(an.detections) == 1
     det = an.detections[0]
-    assert det.data["class"] == "sheet"
+    assert isinstance(det.observation, Sheet)
     iou = (det.mask & scene.visible[0]).sum() / (det.mask | scene.visible[0]).sum()
     assert iou > 0.95
 
@@ -75,4 +76,4 @@ def test_part_nearer_than_the_sensor_range_joins_its_object(render):
     assert len(an.detections) == 1
     det = an.detections[0]
     assert (det.mask & gt).sum() / (det.mask | gt).sum() > 0.9
-    assert det.data["class"] == "bottle"
+    assert isinstance(det.observation, Bottle)

@@ -3,6 +3,7 @@
 import numpy as np
 
 from perception.overlay import COLOURS, draw
+from perception.observations import Bottle
 from perception.pipeline import analyse
 
 
@@ -20,10 +21,10 @@ def test_overlay_marks_every_object(render):
         assert changed[det.mask].mean() > 0.95
         # the tint pulls the mask towards its class colour
         tint = out[det.mask].astype(float).mean(axis=0) - scene.rgb[det.mask].astype(float).mean(axis=0)
-        assert tint @ (np.asarray(COLOURS[det.data["class"]]) - 128) > 0
+        assert tint @ (np.asarray(COLOURS[det.observation.kind]) - 128) > 0
         outside &= ~np.asarray(
             __import__("cv2").dilate(det.mask.astype(np.uint8), np.ones((41, 41), np.uint8)), bool)
     assert changed[outside].mean() < 0.01  # labels stay next to their objects
-    bottle = next(d for d in an.detections if d.data["class"] == "bottle")
+    bottle = next(d for d in an.detections if isinstance(d.observation, Bottle))
     axis_uv = an.to_pixels(bottle.drawing["axis_line"])
     assert bottle.mask[int(round(axis_uv[:, 1].mean())), int(round(axis_uv[:, 0].mean()))]

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from perception.observations import Sheet
 from perception.pipeline import analyse
 from perception.sheet import edge_midpoints
 
@@ -32,13 +33,13 @@ def test_rendered_sheet_pose_and_size(render, name, yaw, preset):
                    azimuth_deg=-20.0, preset=preset, seed=5)
     an = analyse(scene.rgb, scene.depth, scene.K, scene.R, scene.t)
     assert len(an.detections) == 1
-    s = an.detections[0].data
+    s = an.detections[0].observation
     length, width, thick = spec.size_m
-    assert s["class"] == "sheet" and not s["thickness_is_upper_bound"]
-    assert abs(s["size_m"][0] - length) < 0.0015 and abs(s["size_m"][1] - width) < 0.0015
-    assert abs(s["size_m"][2] - thick) < 0.0015
-    assert np.degrees(_yaw_err(s["yaw_rad"], scene.labels[0]["yaw_rad"])) < 1.0
-    assert np.linalg.norm(np.asarray(s["center_m"]) - scene.labels[0]["center_m"]) < 0.0015
+    assert isinstance(s, Sheet) and not s.thickness_is_upper_bound
+    assert abs(s.size_m[0] - length) < 0.0015 and abs(s.size_m[1] - width) < 0.0015
+    assert abs(s.size_m[2] - thick) < 0.0015
+    assert np.degrees(_yaw_err(s.yaw_rad, scene.labels[0]["yaw_rad"])) < 1.0
+    assert np.linalg.norm(np.asarray(s.center_m) - scene.labels[0]["center_m"]) < 0.0015
 
 
 def test_business_card_thickness_is_an_upper_bound(render):
@@ -48,7 +49,7 @@ def test_business_card_thickness_is_an_upper_bound(render):
     scene = render([(card, (0.0, 0.02), 0.2, (0.97, 0.97, 0.95, 1.0))], distance=0.7, elevation_deg=60.0,
                    seed=6, table_rgba=(0.35, 0.3, 0.25, 1.0))
     an = analyse(scene.rgb, scene.depth, scene.K, scene.R, scene.t)
-    s = an.detections[0].data
-    assert s["class"] == "sheet" and s["thickness_is_upper_bound"]
-    assert 0.0003 <= s["size_m"][2] < 0.004  # a bound at the depth noise level
-    assert abs(s["size_m"][0] - 0.091) < 0.0015 and abs(s["size_m"][1] - 0.055) < 0.0015
+    s = an.detections[0].observation
+    assert isinstance(s, Sheet) and s.thickness_is_upper_bound
+    assert 0.0003 <= s.size_m[2] < 0.004  # a bound at the depth noise level
+    assert abs(s.size_m[0] - 0.091) < 0.0015 and abs(s.size_m[1] - 0.055) < 0.0015

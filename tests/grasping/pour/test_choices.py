@@ -10,6 +10,7 @@ import grasping.pour.policy as pour
 from grasping.pour.choices import build, load, table_path
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel
+from tests.perception.conftest import perceived_bottle
 
 
 def _model(tmp_path, seed: int):
@@ -53,5 +54,5 @@ def test_grasp_block_uses_the_table(tmp_path, monkeypatch):
         raise AssertionError("the table should have answered")
 
     monkeypatch.setattr(GlobalModel, "best_for", no_grid_pass)
-    block = pour.grasp_block({"grasp_radius_m": 0.02651, "grasp_height_m": 0.1}, str(path))
+    block = pour.grasp_block(perceived_bottle(0.02651, 0.1), str(path))
     assert [block["thumb_rad"], block["index_rad"], block["mrl_rad"], block["height_offset_m"]] == list(expected[0])

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from grasping.pour.episodes import VALIDATION_OFFSETS_M, Episode, observe, placement, run_episode, validation_episodes
+from perception.observations import Bottle
 from sim.objects.squeezable import squeezable
+from tests.perception.conftest import perceived_bottle
 
 
 def test_placement_is_seeded_and_jittered():
@@ -28,6 +30,8 @@ def test_perceived_target_is_close_to_the_truth():
     zg, rg = bottle.bottle.grasp_point()
     assert np.hypot(target.base_position_m[0] - place.xy[0], target.base_position_m[1] - place.xy[1]) < 0.004
     assert abs(target.radius_m - rg) < 0.002 and abs(target.grasp_height_m - zg) < 0.01
+    assert isinstance(det, Bottle) and (det.grasp_radius_m, det.grasp_height_m) == (target.radius_m,
+                                                                                   target.grasp_height_m)
 
 
 @pytest.mark.slow
@@ -63,20 +67,18 @@ def test_grasp_block_inside_table1(tmp_path):
     radius = np.repeat([0.0225, 0.0305, 0.038], 8)
     penalty = np.where(theta[:, 0] > 4.0, -300.0, 100.0)
     path = GlobalModel(domain).fit(theta, penalty, radius).save(tmp_path / "tiny")
-    block = grasp_block({"grasp_radius_m": 0.031, "grasp_height_m": 0.082, "class": "bottle"}, path)
+    block = grasp_block(perceived_bottle(0.031, 0.082), path)
     _check_block(block, 0.082)
     assert block["model"] == "tiny" and block["thumb_rad"] > 4.0
-    with pytest.raises(InputError, match="grasp_radius_m"):
-        grasp_block({"grasp_height_m": 0.08}, path)
-    with pytest.raises(InputError, match="grasp_height_m"):
-        grasp_block({"grasp_radius_m": 0.03, "grasp_height_m": -1.0}, path)
+    with pytest.raises(InputError, match="Bottle"):  # a perceived Bottle (validated where it is made)
+        grasp_block({"grasp_radius_m": 0.03, "grasp_height_m": 0.08}, path)
 
 
 @pytest.mark.slow
 def test_grasp_block_from_the_committed_global_model():
     from grasping.pour.policy import grasp_block
 
-    block = grasp_block({"grasp_radius_m": 0.031, "grasp_height_m": 0.082})
+    block = grasp_block(perceived_bottle(0.031, 0.082))
     _check_block(block, 0.082)
     assert block["model"] == "global-bo"
 
