@@ -1,9 +1,15 @@
-"""Gaussian-mixture numerics in numpy/scipy: densities, Mahalanobis terms, marginals, GMR.
+"""Gaussian-mixture numerics in numpy: densities, Mahalanobis terms, marginals, GMR.
 
 All functions take a mixture as plain arrays: ``weights`` (m,), ``means`` (m, d) and
 ``covariances`` (m, d, d) (full, symmetric positive definite). Points are rows of an (n, d)
 array. Everything is computed in log space or through Cholesky factors; nothing is inverted
 explicitly. Inputs are assumed to be checked by the caller (:mod:`learning.stability`).
+
+numpy only (scipy is imported for the chi-squared quantile of ``two_sigma="mass"`` alone), so
+the inference path (``graspchain infer``'s impedance block: GMR) loads no scipy. The triangular
+solves are plain forward and back substitution and :func:`logsumexp` the max-shifted sum:
+against scipy's ``solve_triangular``/``cho_solve``/``logsumexp`` they differ at rounding level
+only (docs/scale.md gives the measured difference).
 """
 
 from __future__ import annotations
@@ -11,12 +17,37 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-from scipy.linalg import cho_solve, solve_triangular
-from scipy.special import logsumexp
 
 from graspchain.errors import InputError
 
 LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+def solve_lower(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``L^-1 B`` (d, n) for a lower-triangular ``L`` (d, d) with a non-zero diagonal and ``B``
+    (d, n), by forward substitution."""
+    Z = np.empty(B.shape)
+    for j in range(L.shape[0]):
+        Z[j] = (B[j] - L[j, :j] @ Z[:j]) / L[j, j]
+    return Z
+
+
+def cholesky_solve(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``(L L^T)^-1 B`` (d, n) from the lower Cholesky factor ``L`` (d, d) and ``B`` (d, n)."""
+    Z = solve_lower(L, B)
+    X = np.empty(Z.shape)
+    for j in range(L.shape[0] - 1, -1, -1):
+        X[j] = (Z[j] - L[j + 1:, j] @ X[j + 1:]) / L[j, j]
+    return X
+
+
+def logsumexp(a: np.ndarray, axis: int, keepdims: bool = False) -> np.ndarray:
+    """``log sum exp(a)`` along ``axis``, shifted by the maximum (no overflow; ``-inf`` for a
+    row of ``-inf``)."""
+    m = np.max(a, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    out = np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True)) + m
+    return out if keepdims else np.squeeze(out, axis=axis)
 
 
 def cholesky_factors(covariances: np.ndarray, what: str = "covariances") -> np.ndarray:
@@ -46,7 +77,7 @@ def squared_mahalanobis(X: np.ndarray, means: np.ndarray, chols: np.ndarray) -> 
     """``(x - mu_i)^T Sigma_i^{-1} (x - mu_i)`` for every point and component: (n, m)."""
     out = np.empty((X.shape[0], means.shape[0]))
     for i in range(means.shape[0]):
-        z = solve_triangular(chols[i], (X - means[i]).T, lower=True, check_finite=False)
+        z = solve_lower(chols[i], (X - means[i]).T)
         out[:, i] = np.einsum("ij,ij->j", z, z)
     return out
 
@@ -118,7 +149,7 @@ def gmr_mean(q: np.ndarray, weights: np.ndarray, means: np.ndarray, covariances:
     out = np.zeros((q.shape[0], o_idx.size))
     for i in range(weights.size):
         cov_oq = covariances[i][o_idx[:, None], i_idx[None, :]]          # (o, k)
-        sol = cho_solve((chols_q[i], True), (q - means_q[i]).T, check_finite=False)  # (k, n)
+        sol = cholesky_solve(chols_q[i], (q - means_q[i]).T)  # (k, n)
         cond = means[i, o_idx][None, :] + (cov_oq @ sol).T                # (n, o)
         out += h[:, i:i + 1] * cond
     return out, h
