@@ -57,11 +57,12 @@ def infer_json(frame: str, objects: Sequence[Observation], *, global_model: str 
                sheet_models: str | Path | None = None) -> dict:
     """The ``graspchain infer`` JSON: ``{"frame", "objects"}`` with every object's entry
     (:meth:`~perception.observations.Bottle.to_json` etc.) followed by its blocks (the module
-    docstring). Model files are loaded (and checked) first: a missing or corrupt one raises
+    docstring). Model files are checked first (the global model is built only where its choice
+    table does not answer): a missing or corrupt one raises
     :class:`~graspchain.errors.ModelFileError`. A bottle whose geometry a model cannot use gets
     ``{"error": "..."}`` instead of that block, so one odd object does not lose the others."""
     from grasping.stability.impedance_plan import DEFAULT_MODEL, load_pipeline
-    from grasping.pour.policy import load_global_model
+    from grasping.pour.policy import check_global_model
 
     entries = [obj.to_json() for obj in objects]
     if sheet_back_image is not None and any(isinstance(obj, Sheet) for obj in objects):
@@ -72,7 +73,7 @@ def infer_json(frame: str, objects: Sequence[Observation], *, global_model: str 
             if isinstance(obj, Sheet):
                 entry["grasp"] = dict(block)
     if any(isinstance(obj, Bottle) for obj in objects):
-        load_global_model(str(global_model))
+        check_global_model(str(global_model))
         load_pipeline(str(stability_model or DEFAULT_MODEL))
     for obj, entry in zip(objects, entries):
         if not isinstance(obj, Bottle):

@@ -208,25 +208,36 @@ class GlobalModel:
     @classmethod
     def load(cls, path: str | Path, n_jobs: int | None = None) -> "GlobalModel":
         """Read a model written by :meth:`save` (no refit: identical predictions)."""
+        f = cls.check_file(path)
+        meta = f["meta"]
+        model = cls(DiscreteDomain(f["axes"]), f["kernel"], noise=meta.get("noise"),
+                    random_state=meta.get("random_state", 0),
+                    radius_margin=meta.get("radius_margin", 0.005), n_jobs=n_jobs)
+        model.gp_ = GaussianProcess(f["kernel"], bounds=(f["lower"], f["upper"]), lengthscale=f["lengthscale"],
+                                    signal_variance=f["signal_variance"], noise_variance=f["noise_variance"],
+                                    optimize=False).fit(f["X"], f["y"])
+        model.radii_ = np.unique(f["X"][:, -1])
+        model.data_hash_ = meta["data_hash"]
+        return model
+
+    @staticmethod
+    def check_file(path: str | Path) -> dict:
+        """Every check :meth:`load` makes on a model file (format, version, sha256, complete
+        arrays, training-data hash) without building the GP (so no scipy): the file's parts
+        ``{"meta", "axes", "kernel", "X", "y", "lengthscale", "lower", "upper",
+        "signal_variance", "noise_variance"}``. Raises :class:`~graspchain.errors.ModelFileError`
+        naming the file."""
         arrays, side = load_arrays(path, kind=KIND, version=VERSION)
         meta = side.get("meta", {})
         src = str(Path(path).with_suffix(".npz"))
         try:
-            n_axes = int(meta["n_axes"])
-            axes = [arrays[f"axis_{k}"] for k in range(n_axes)]
-            X, y = arrays["X"], arrays["y"]
-            kernel = check_kernel(meta["kernel"])
-            ls, lower, upper = arrays["lengthscale"], arrays["lower"], arrays["upper"]
-            sf, sn = float(arrays["signal_variance"]), float(arrays["noise_variance"])
+            parts = {"meta": meta, "axes": [arrays[f"axis_{k}"] for k in range(int(meta["n_axes"]))],
+                     "kernel": check_kernel(meta["kernel"]), "X": arrays["X"], "y": arrays["y"],
+                     "lengthscale": arrays["lengthscale"], "lower": arrays["lower"], "upper": arrays["upper"],
+                     "signal_variance": float(arrays["signal_variance"]),
+                     "noise_variance": float(arrays["noise_variance"])}
         except (KeyError, TypeError, ValueError, InputError) as exc:
             raise ModelFileError(f"incomplete global model ({exc.__class__.__name__}: {exc})", source=src) from None
-        if data_hash(X, y) != meta.get("data_hash"):
+        if data_hash(parts["X"], parts["y"]) != meta.get("data_hash"):
             raise ModelFileError("training data do not match the data_hash in the metadata", source=src)
-        model = cls(DiscreteDomain(axes), kernel, noise=meta.get("noise"),
-                    random_state=meta.get("random_state", 0),
-                    radius_margin=meta.get("radius_margin", 0.005), n_jobs=n_jobs)
-        model.gp_ = GaussianProcess(kernel, bounds=(lower, upper), lengthscale=ls, signal_variance=sf,
-                                    noise_variance=sn, optimize=False).fit(X, y)
-        model.radii_ = np.unique(X[:, -1])
-        model.data_hash_ = meta["data_hash"]
-        return model
+        return parts

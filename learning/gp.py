@@ -1,5 +1,8 @@
 """Gaussian-process regression in numpy/scipy (float64), scikit-learn style.
 
+scipy (LAPACK/BLAS wrappers, L-BFGS-B) is imported inside the methods that compute with it, so
+importing this module (and :mod:`learning.global_model`, e.g. to check a model file) loads none.
+
 Model (all in *working units*, see below)::
 
     f ~ GP(0, s * c(r2)),   y_i = f(x_i) + eps_i,   eps_i ~ N(0, noise)
@@ -27,9 +30,6 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-import scipy.linalg as sla
-from scipy.linalg import blas, lapack
-from scipy.optimize import minimize
 
 from graspchain.errors import InputError
 from learning.kernels import check_kernel, correlation, correlation_grad, scaled_sqdist
@@ -138,6 +138,8 @@ class GaussianProcess:
     # ------------------------------------------------------------------ fitting
     def fit(self, X, y) -> "GaussianProcess":
         """Fit on inputs ``X`` ``(n, d)`` and outputs ``y`` ``(n,)``; returns ``self``."""
+        import scipy.linalg as sla
+
         kernel = check_kernel(self.kernel)
         X = as_matrix(X, None, "GaussianProcess.fit X")
         n, d = X.shape
@@ -265,6 +267,8 @@ class GaussianProcess:
 
     @staticmethod
     def _cholesky(kernel: str, diffs: np.ndarray, ls: np.ndarray, sf: float, sn: float):
+        import scipy.linalg as sla
+
         r2 = np.tensordot(1.0 / ls ** 2, diffs, axes=1)
         K = sf * correlation(kernel, r2)
         n = K.shape[0]
@@ -278,6 +282,9 @@ class GaussianProcess:
 
     def _neg_objective(self, theta, diffs, z, fixed_noise, kernel, use_prior):
         """Negative (log marginal likelihood [+ log hyperprior]) and its gradient in ``theta``."""
+        import scipy.linalg as sla
+        from scipy.linalg import lapack
+
         d = diffs.shape[0]
         n = z.size
         ls, sf, sn = self._unpack(theta, d, fixed_noise)
@@ -310,6 +317,8 @@ class GaussianProcess:
         return -float(lml), -grad
 
     def _optimise(self, theta0, lo, hi, diffs, z, fixed_noise, kernel):
+        from scipy.optimize import minimize
+
         rng = np.random.default_rng(self.random_state)
         mu, sd = self._prior_params(diffs.shape[0], fixed_noise is None)
         starts = [np.clip(theta0, lo, hi)]
@@ -355,6 +364,8 @@ class GaussianProcess:
 
         ``a = s * alpha_`` ``(n,)``, ``B = s * L_^-1`` ``(n, n)`` lower triangular (cached).
         """
+        import scipy.linalg as sla
+
         self._check_fitted()
         if self._weights_cache is None:
             n = self.L_.shape[0]
@@ -373,6 +384,8 @@ class GaussianProcess:
 
         ``overwrite=True`` lets the variance computation reuse the memory of ``Ct``.
         """
+        from scipy.linalg import blas
+
         a, B = self.weights()
         mean = a @ Ct
         if not return_std:

@@ -29,6 +29,7 @@ RADIUS_QUANTUM_M = 0.0005
 _MODELS: dict[str, object] = {}
 _CHOICES: dict[tuple[str, float], tuple] = {}
 _TABLES: dict[str, dict | None] = {}
+_CHECKED: set[str] = set()
 
 
 def load_global_model(model_path: str):
@@ -38,6 +39,17 @@ def load_global_model(model_path: str):
 
         _MODELS[model_path] = GlobalModel.load(model_path)  # threads over the grid chunks
     return _MODELS[model_path]
+
+
+def check_global_model(model_path: str) -> None:
+    """Check the global-model file at ``model_path`` as :func:`load_global_model` would (a
+    :class:`~graspchain.errors.ModelFileError` naming it), once per process, without building
+    the model: :func:`grasp_block` builds it only when the choice table does not answer."""
+    if model_path not in _CHECKED and model_path not in _MODELS:
+        from learning.global_model import GlobalModel
+
+        GlobalModel.check_file(model_path)
+        _CHECKED.add(model_path)
 
 
 def _choice_table(model_path: str) -> dict | None:
