@@ -3,7 +3,9 @@
 Each command module in :data:`COMMAND_MODULES` has ``register(top, groups)`` that adds its
 sub-commands: ``top`` is the top-level sub-parser set, ``groups`` maps ``"train"``, ``"eval"``
 and ``"bench"`` to their sub-parser sets. Handlers are ``args.func(args) -> int | None`` and
-import heavy modules lazily, so ``graspchain --help`` stays fast.
+import heavy modules lazily, so ``graspchain --help`` stays fast. A top-level command that one
+module registers alone (:data:`OWN_COMMANDS`, e.g. ``infer``) builds the parser from that module
+only: the process compiles and imports no other command module.
 """
 
 from __future__ import annotations
@@ -29,6 +31,11 @@ COMMAND_MODULES = (
 )
 
 
+OWN_COMMANDS = {"objects": "grasping.cli.objects", "dataset": "grasping.cli.dataset", "demo": "grasping.cli.demo",
+                "report": "grasping.cli.report", "infer": "grasping.cli.infer"}
+"""Top-level commands registered by one module of :data:`COMMAND_MODULES` alone, and that module."""
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (exit code 2)."""
 
@@ -36,7 +43,9 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``graspchain`` parser; for a ``command`` of :data:`OWN_COMMANDS` only its module is
+    registered (the other commands are not needed to parse its arguments)."""
     parser = _Parser(prog="graspchain", description="Vision-driven grasp learning in simulation.")
     parser.add_argument("--version", action="version", version=f"graspchain {__version__}")
     top = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -47,13 +56,14 @@ def build_parser() -> argparse.ArgumentParser:
         group = top.add_parser(name, help=help_text)
         groups[name] = group.add_subparsers(dest="target", metavar="TARGET", parser_class=_Parser)
         groups[name].required = True
-    for module in COMMAND_MODULES:
+    for module in (OWN_COMMANDS[command],) if command in OWN_COMMANDS else COMMAND_MODULES:
         importlib.import_module(module).register(top, groups)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     try:
         code = args.func(args)
