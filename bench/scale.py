@@ -1,12 +1,15 @@
 """Scale benchmark: dataset throughput per backend, demo and infer costs, cluster projections.
 
-    python bench/scale.py [--scenes 30] [--json]
+    python bench/scale.py [--scenes 30] [--parts dataset,demo,infer,pour] [--json]
 
 - scenes per second for the first ``--scenes`` scenes of ``datasets/tabletop.toml`` with the
   local backend at 1 and 2 worker processes and on a local Ray instance with 2 CPUs (the content
   hashes must agree), and Ray's overhead against the process pool;
 - ``graspchain demo`` wall time and peak memory (a child process, ``ru_maxrss``);
 - ``graspchain infer`` whole-process time and in-process latency on the demo's image;
+- ``infer``: the whole ``graspchain infer`` process on the demo's image against a bare
+  ``python -c "import numpy, cv2"`` start, alternated in one run (medians of ``--starts`` each)
+  and their ratio;
 - a projection, from the measured per-task costs, of a 100,000-scene dataset and of the seed 001
   protocol (80 BO trials + 25 validation trials per bottle) over 20 bottles on N machines of
   this size (2 cores each).
@@ -31,6 +34,7 @@ from grasping.dataset.runner import run_job  # noqa: E402
 from grasping.dataset.spec import load_job  # noqa: E402
 
 CLI = [sys.executable, "-m", "grasping.cli.main"]
+PARTS = ("dataset", "demo", "infer", "pour")
 
 
 def dataset_throughput(n: int) -> dict:
@@ -112,6 +116,33 @@ def _infer_in_process(folder: Path) -> dict:
             "infer_plans_ms_median": round(1000 * float(np.median(plans)), 1)}
 
 
+def infer_start(starts: int) -> dict:
+    """Wall time of whole ``graspchain infer`` processes on the demo scene's image and of bare
+    ``python -c "import numpy, cv2"`` starts, alternated (so both see the same machine load);
+    medians over ``starts`` runs each and the ratio of the medians."""
+    import numpy as np
+
+    from grasping.demo import DEFAULT_SEED, render_demo_scene, write_rgbd
+
+    rendered = render_demo_scene(DEFAULT_SEED)
+    rendered.world.close()
+    infer, bare = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = write_rgbd(Path(tmp), rendered.rgb, rendered.depth, rendered.camera)
+        cmd = CLI + ["infer", "--rgb", str(paths["rgb"]), "--depth", str(paths["depth"]), "--camera",
+                     str(paths["camera"])]
+        for _ in range(starts):
+            seconds, _, _ = _timed([sys.executable, "-c", "import numpy, cv2"])
+            bare.append(seconds)
+            seconds, _, proc = _timed(cmd)
+            if proc.returncode != 0:
+                raise SystemExit(f"graspchain infer failed: {proc.stderr.strip()}")
+            infer.append(seconds)
+    return {"infer_start_runs": starts, "infer_process_seconds_median": round(float(np.median(infer)), 3),
+            "bare_numpy_cv2_seconds_median": round(float(np.median(bare)), 3),
+            "infer_over_bare_start": round(float(np.median(infer) / np.median(bare)), 2)}
+
+
 def pour_trial_seconds(n: int = 2) -> dict:
     """Wall time of one seed-001 episode (scene, render, perception, physics trial) in process,
     with the global model's validated theta for bottle D: the whole task runs (the longest
@@ -149,17 +180,28 @@ def main() -> int:
     parser.add_argument("--scenes", type=int, default=40)
     parser.add_argument("--trial-seconds", type=float, default=None,
                         help="measured seconds per pour trial (from bench/bottle.py) for the projection")
+    parser.add_argument("--starts", type=int, default=7, help="runs of each process in the infer part")
+    parser.add_argument("--parts", default=",".join(PARTS), help=f"comma-separated subset of {', '.join(PARTS)}")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     import os
 
+    parts = [p for p in args.parts.split(",") if p]
+    unknown = sorted(set(parts) - set(PARTS))
+    if unknown:
+        parser.error(f"--parts: expected a subset of {', '.join(PARTS)}, got {', '.join(unknown)}")
     figures = {"load_average_at_start": [round(v, 2) for v in os.getloadavg()], "cpus": os.cpu_count()}
-    figures.update(dataset_throughput(args.scenes))
-    figures.update(demo_and_infer())
-    if args.trial_seconds is None:
+    if "dataset" in parts:
+        figures.update(dataset_throughput(args.scenes))
+    if "demo" in parts:
+        figures.update(demo_and_infer())
+    if "infer" in parts:
+        figures.update(infer_start(args.starts))
+    if "pour" in parts and args.trial_seconds is None:
         figures.update(pour_trial_seconds())
     trial = args.trial_seconds or figures.get("pour_episode_seconds_mean")
-    figures.update(projection(figures.get("scenes_per_s_local_2"), trial))
+    if "dataset" in parts or "pour" in parts:
+        figures.update(projection(figures.get("scenes_per_s_local_2"), trial))
     figures["load_average_at_end"] = [round(v, 2) for v in os.getloadavg()]
     if args.json:
         print(json.dumps(figures, sort_keys=True))

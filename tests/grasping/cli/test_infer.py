@@ -212,3 +212,35 @@ def test_sheet_grasp_block_from_the_back_image(files, tmp_path, capsys):
     code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
                           "--sheet-back-image", back)
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and "back.png" in err
+
+
+HEAVY = ("sim", "pybullet", "trimesh", "torch", "ray", "sklearn", "scipy")
+
+
+def _modules_at_exit(tmp_path, *args) -> set[str]:
+    """Top-level package names in ``sys.modules`` when a ``graspchain infer`` process exits."""
+    listing = tmp_path / "modules.json"
+    code = ("import atexit, json, runpy, sys\n"
+            f"atexit.register(lambda: open({str(listing)!r}, 'w').write(json.dumps(sorted(sys.modules))))\n"
+            f"sys.argv = ['graspchain', 'infer', *{[str(a) for a in args]!r}]\n"
+            "runpy.run_module('grasping.cli.main', run_name='__main__')\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["objects"]
+    return set(json.loads(listing.read_text()))
+
+
+def test_infer_loads_no_simulator_nor_heavy_library(files, tmp_path):
+    """The inference path: perception, the choice table and the GMM in numpy; no simulator,
+    no scipy (the global model is checked, not built, where its choice table answers), and
+    only the infer command module; torch only for the sheets' learned grasp (which also loads
+    the sheet models' scikit-learn and scipy)."""
+    base = ("--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"])
+    loaded = _modules_at_exit(tmp_path, *base)
+    tops = {m.split(".")[0] for m in loaded}
+    assert not tops & set(HEAVY), sorted(tops & set(HEAVY))
+    assert "grasping.cli.infer" in loaded and "grasping.cli.stability" not in loaded
+    back = tmp_path / "back.png"
+    cv2.imwrite(str(back), np.full((192, 256), 90, np.uint8))
+    tops = {m.split(".")[0] for m in _modules_at_exit(tmp_path, *base, "--sheet-back-image", back)}
+    assert "torch" in tops and not tops & {"sim", "pybullet", "trimesh", "ray"}, sorted(tops & set(HEAVY))
