@@ -18,8 +18,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT))  # before bench/: bench/perception.py must not shadow the perception package
 
 from grasping.dataset.sheet_demos import TEST_OBJECTS, TRAIN_OBJECTS  # noqa: E402
 

@@ -118,7 +118,7 @@ def _place(spec: ObjectSpec, rng: np.random.Generator, config: SceneConfig, take
         yaw = rng.uniform(-np.pi, np.pi)
         if at_edge:
             # one long edge at the table's front edge (y = -width/2), 0–8 mm inside it
-            length, width = spec.size_m[0], spec.size_m[1]
+            width = spec.size_m[1]
             yaw = rng.choice([0.0, np.pi]) + rng.normal(0, 0.05)
             y = -table.width_m / 2 + width / 2 + rng.uniform(0.0, 0.008)
             x = rng.uniform(-ax / 2, ax / 2)
