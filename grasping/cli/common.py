@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import dataclasses
 import json
+import math
 import sys
 import typing
 from pathlib import Path
@@ -26,9 +27,50 @@ def add_json_flag(parser: argparse.ArgumentParser, help: str = "print one JSON o
     parser.add_argument("--json", action="store_true", help=help)
 
 
+SEED_MAX = 2**32 - 1
+"""Largest seed a command takes (numpy's generators take any non-negative integer; seeds are
+offset by trial and position indices, so they stay well inside 64 bits)."""
+
+
+def int_in(low: int, high: int, what: str = "an integer"):
+    """An argparse ``type`` for an integer in ``[low, high]``: a bad value is argparse's one-line
+    error naming the flag, the range and the value (exit code 2)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what} in [{low}, {high}], got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what} in [{low}, {high}], got {value}")
+        return value
+
+    parse.__name__ = what  # argparse names the type in its own messages
+    return parse
+
+
+def float_in(low: float, high: float, what: str = "a number", low_open: bool = False):
+    """An argparse ``type`` for a finite float in ``[low, high]`` (``(low, high]`` with
+    ``low_open``); ``nan``, ``inf`` and values outside are one-line errors (exit code 2)."""
+    bracket = "(" if low_open else "["
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        inside = math.isfinite(value) and (low < value if low_open else low <= value) and value <= high
+        if not inside:
+            raise argparse.ArgumentTypeError(f"expected {what} in {bracket}{low:g}, {high:g}], got {text!r}")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
 def add_backend_options(parser: argparse.ArgumentParser, tasks: str = "trials") -> None:
     """``--workers``, ``--backend local|ray`` and ``--address`` (see :mod:`grasping.backends`)."""
-    parser.add_argument("--workers", type=int, default=1, help=f"worker processes for the {tasks} (default 1)")
+    parser.add_argument("--workers", type=int_in(1, 1024, "a worker count"), default=1,
+                        help=f"worker processes for the {tasks} (default 1)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
                         help=f"run the {tasks} on local processes (default) or on Ray")
     parser.add_argument("--address", default=None, help="Ray cluster address (default: a local ray.init())")

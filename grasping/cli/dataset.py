@@ -22,13 +22,10 @@ def register(top, groups) -> None:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from graspchain.errors import InputError
     from grasping.cli.common import emit_json
     from grasping.dataset.runner import run_job
     from grasping.dataset.spec import load_job
 
-    if args.workers < 1:
-        raise InputError(f"--workers: expected a positive integer, got {args.workers}")
     spec = load_job(args.spec)
     result = run_job(spec, args.out, spec_path=args.spec, workers=args.workers, resume=args.resume,
                      progress=not args.no_progress, backend=args.backend, address=args.address)

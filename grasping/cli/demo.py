@@ -6,28 +6,25 @@ from __future__ import annotations
 import argparse
 import sys
 
-from grasping.cli.common import add_json_flag
+from grasping.cli.common import SEED_MAX, add_json_flag, float_in, int_in
 
 
 def register(top, groups) -> None:
     parser = top.add_parser("demo", help="the whole chain on the shipped models: render, perceive, plan, act")
     parser.add_argument("--out", default="demo-out", help="output folder (default demo-out/)")
-    parser.add_argument("--seed", type=int, default=4, help="scene seed (default 4)")
+    parser.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=4, help="scene seed (default 4)")
     parser.add_argument("--parts", default="pour,impedance,sheet",
                         help="comma-separated parts to execute (default pour,impedance,sheet)")
-    parser.add_argument("--liquid-rate", type=float, default=0.02,
+    parser.add_argument("--liquid-rate", type=float_in(0.005, 1.0, "a rate in kg/s"), default=0.02,
                         help="liquid poured into the impedance-held bottle, kg/s (default 0.02, up to 0.2 kg)")
     add_json_flag(parser, help="print one JSON object instead of the table")
     parser.set_defaults(func=_demo)
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from graspchain.errors import InputError
     from grasping.cli.common import emit_json
     from grasping.demo import run_demo, without_traces
 
-    if not 0.005 <= args.liquid_rate <= 1.0:
-        raise InputError(f"--liquid-rate: expected a rate in [0.005, 1] kg/s, got {args.liquid_rate}")
     parts = tuple(p for p in args.parts.split(",") if p)
     result = run_demo(args.out, seed=args.seed, parts=parts, liquid_rate_kgps=args.liquid_rate,
                       log=lambda m: print(m, file=sys.stderr, flush=True))

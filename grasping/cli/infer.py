@@ -14,6 +14,8 @@ import argparse
 import os
 from pathlib import Path
 
+from grasping.cli.common import int_in
+
 
 def register(top, groups) -> None:
     parser = top.add_parser("infer", help="segment bottles and sheets in one RGBD image and measure them",
@@ -23,7 +25,7 @@ def register(top, groups) -> None:
     src.add_argument("--depth", help="16-bit depth PNG (0 = no reading)")
     src.add_argument("--camera", help="CAMERA.json with BOP scene_camera keys (cam_K, depth_scale, ...)")
     src.add_argument("--scene", help="BOP scene folder (scene_camera.json, rgb/, depth/)")
-    src.add_argument("--view", type=int, default=None, help="view id in --scene (default 0)")
+    src.add_argument("--view", type=int_in(0, 999999, "a view id"), default=None, help="view id in --scene (default 0)")
     parser.add_argument("--out", help="also write the JSON result to this file")
     parser.add_argument("--overlay", help="write an overlay PNG (masks, axes, radii, rectangles, labels)")
     parser.add_argument("--global-model", default=None,
@@ -45,8 +47,6 @@ def _paths(args: argparse.Namespace) -> tuple[Path, Path, Path, int | None]:
         if any(files):
             raise InputError("--scene: expected either --scene or --rgb/--depth/--camera, not both")
         view = 0 if args.view is None else args.view
-        if view < 0:
-            raise InputError(f"--view: expected a non-negative view id, got {view}")
         scene = Path(args.scene)
         if not scene.is_dir():
             raise InputError("scene folder not found (expected a BOP scene folder)", source=str(scene))

@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from graspchain.paths import TRAINED_DIR
-from grasping.cli.common import add_backend_options, add_json_flag, log_lock
+from grasping.cli.common import SEED_MAX, add_backend_options, add_json_flag, int_in, log_lock
 
 DEFAULT_MODEL = str(TRAINED_DIR / "global-bo.npz")
 RUNS = Path("runs/pour")
@@ -21,7 +21,7 @@ def _bo_log(bottle: str, seed: int) -> str:
 
 
 def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
-    p.add_argument("--seed", type=int, default=0, help="job seed (default 0)")
+    p.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="job seed (default 0)")
     add_json_flag(p)
     if workers:
         add_backend_options(p, "trials")
@@ -55,7 +55,7 @@ def register(top, groups) -> None:
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
     ft.add_argument("--bottle", required=True)
-    ft.add_argument("--trials", type=int, default=20, help="BO iterations (default 20)")
+    ft.add_argument("--trials", type=int_in(1, 10000, "a trial count"), default=20, help="BO iterations (default 20)")
     ft.add_argument("--model", default=DEFAULT_MODEL, help="global model (default trained/global-bo.npz)")
     ft.add_argument("--log", default=None, help="trial log (default runs/pour/finetune-BOTTLE-sSEED.jsonl)")
     ft.add_argument("--resume", action="store_true")
@@ -68,7 +68,7 @@ def register(top, groups) -> None:
                     help="global model .npz (default trained/global-bo.npz) or a run log .jsonl (its predicted optimum)")
     ev.add_argument("--theta", type=float, nargs=4, default=None, metavar=("THUMB", "INDEX", "MRL", "DH"),
                     help="a fixed theta instead of a model (rad, rad, rad, m)")
-    ev.add_argument("--repetitions", type=int, default=5, help="repetitions per position (default 5)")
+    ev.add_argument("--repetitions", type=int_in(1, 1000, "a repetition count"), default=5, help="repetitions per position (default 5)")
     _common(ev, workers=True)
     ev.set_defaults(func=_eval_bottle)
 
@@ -88,13 +88,6 @@ def _emit(args, figures: dict, line: str) -> int:
     else:
         print(line)
     return 0
-
-
-def _check_workers(args) -> None:
-    from graspchain.errors import InputError
-
-    if getattr(args, "workers", 1) < 1:
-        raise InputError(f"--workers: expected a positive integer, got {args.workers}")
 
 
 def _train_bo(args) -> int:
@@ -133,11 +126,8 @@ def _train_choices(args) -> int:
 
 
 def _finetune(args) -> int:
-    from graspchain.errors import InputError
     from grasping.pour.jobs import finetune
 
-    if args.trials < 1:
-        raise InputError(f"--trials: expected a positive integer, got {args.trials}")
     log = args.log or str(RUNS / f"finetune-{args.bottle}-s{args.seed}.jsonl")
     with log_lock(log):
         rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume)
@@ -146,12 +136,8 @@ def _finetune(args) -> int:
 
 
 def _eval_bottle(args) -> int:
-    from graspchain.errors import InputError
     from grasping.pour.jobs import evaluate, resolve_policy
 
-    _check_workers(args)
-    if args.repetitions < 1:
-        raise InputError(f"--repetitions: expected a positive integer, got {args.repetitions}")
     model = args.model if (args.model is not None or args.theta is not None) else DEFAULT_MODEL
     policy = resolve_policy(model, args.theta)
     rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers,
@@ -163,7 +149,6 @@ def _eval_bottle(args) -> int:
 def _eval_grid(args) -> int:
     from grasping.pour.jobs import grid_search
 
-    _check_workers(args)
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
     with log_lock(log):
         rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from grasping.cli.common import add_backend_options, add_json_flag, emit_json, log_lock
+from grasping.cli.common import SEED_MAX, add_backend_options, add_json_flag, emit_json, float_in, int_in, log_lock
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 
@@ -15,8 +15,8 @@ OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 def register(top, groups) -> None:
     tr = groups["train"].add_parser("controller", help="tune the reactive controller's gains with BO (seed 000)")
     tr.add_argument("--object", required=True, choices=OBJECTS, help="filled object to train on")
-    tr.add_argument("--iterations", type=int, default=30, help="training cycles M (default 30)")
-    tr.add_argument("--seed", type=int, default=0, help="seed of the optimiser and of the trial perturbations")
+    tr.add_argument("--iterations", type=int_in(1, 10000, "a cycle count"), default=30, help="training cycles M (default 30)")
+    tr.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="seed of the optimiser and of the trial perturbations")
     tr.add_argument("--log", default=None, help="JSONL training log (default trained/reactive-OBJECT.jsonl)")
     tr.add_argument("--out", default=None, help="gains file to write (default trained/reactive-OBJECT.npz)")
     tr.add_argument("--resume", action="store_true", help="continue the training log")
@@ -28,11 +28,11 @@ def register(top, groups) -> None:
     ev.add_argument("--gains", default="opt",
                     help="init (centre of the search space), opt (trained/reactive-OBJECT.npz), zero, or a "
                          "gains FILE (.npz model file or .json with {\"gains\": [...]})")
-    ev.add_argument("--fixed-force", type=float, default=None, metavar="N",
+    ev.add_argument("--fixed-force", type=float_in(0.0, 40.0, "a force in N", low_open=True), default=None, metavar="N",
                     help="evaluate the usual grasp without reactive control at this force instead of gains")
     ev.add_argument("--route", default="pick-place", choices=("train", "pick-place", "shake"))
-    ev.add_argument("--trials", type=int, default=10)
-    ev.add_argument("--seed", type=int, default=0, help="selects the block of trial seeds")
+    ev.add_argument("--trials", type=int_in(1, 100000, "a trial count"), default=10)
+    ev.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="selects the block of trial seeds")
     add_backend_options(ev, "trials")
     add_json_flag(ev)
     ev.set_defaults(func=_eval)
@@ -50,8 +50,6 @@ def _train(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.reactive.tuning import read_training, save_gains, train, trained_path
 
-    if args.iterations < 1:
-        raise InputError(f"--iterations: expected a positive number, got {args.iterations}")
     log = Path(args.log) if args.log else trained_path(args.object).with_suffix(".jsonl")
     out = Path(args.out) if args.out else trained_path(args.object)
     with log_lock(log):
@@ -88,11 +86,8 @@ def _train(args: argparse.Namespace) -> int:
 def _eval(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from graspchain.errors import InputError
     from grasping.reactive.tuning import evaluate, load_gains, search_space, trained_path
 
-    if args.trials < 1:
-        raise InputError(f"--trials: expected a positive number, got {args.trials}")
     gains = None
     if args.fixed_force is None:
         if args.gains == "init":
@@ -104,8 +99,6 @@ def _eval(args: argparse.Namespace) -> int:
             gains = load_gains(trained_path(args.object))
         else:
             gains = load_gains(args.gains)
-    elif not 0 < args.fixed_force <= 40:
-        raise InputError(f"--fixed-force: expected a force in (0, 40] N, got {args.fixed_force}")
     bar = _progress(args.trials, f"eval {args.object} {args.route}")
     res = evaluate(args.object, args.route, trials=args.trials, gains=gains, fixed_force_n=args.fixed_force,
                    seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),

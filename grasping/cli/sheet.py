@@ -18,22 +18,23 @@ SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degre
 
 
 def register(top, groups) -> None:
-    from grasping.cli.common import add_json_flag
+    from grasping.cli.common import SEED_MAX, add_json_flag, int_in
 
+    seed = int_in(0, SEED_MAX, "a seed")
     p = groups["train"].add_parser("keystate", help="train the sheet models (AE, GRNNs, key-state generator)")
     p.add_argument("--data", required=True, help="output folder of 'dataset generate datasets/sheet-demos.toml'")
     p.add_argument("--out", default="trained/sheet", help="model folder (default trained/sheet)")
-    p.add_argument("--ae-epochs", type=int, default=15, help="autoencoder epochs (default 15)")
-    p.add_argument("--ae-max-images", type=int, default=1200, help="autoencoder training images (default 1200)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--ae-epochs", type=int_in(1, 10000, "an epoch count"), default=15, help="autoencoder epochs (default 15)")
+    p.add_argument("--ae-max-images", type=int_in(1, 10**7, "an image count"), default=1200, help="autoencoder training images (default 1200)")
+    p.add_argument("--seed", type=seed, default=0)
     add_json_flag(p)
     p.set_defaults(func=_train)
 
     p = groups["eval"].add_parser("sheet", help="initial grasp + stand-up (+ rotation) with learned models")
     p.add_argument("--object", required=True, help="a sheet preset, e.g. business-card")
-    p.add_argument("--trials", type=int, default=3)
+    p.add_argument("--trials", type=int_in(1, 100000, "a trial count"), default=3)
     p.add_argument("--models", default="trained/sheet", help="model folder (default trained/sheet)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--no-rotation", action="store_true", help="stop after the stand-up")
     p.add_argument("--baseline", action="store_true", help="stand up with the every-frame baseline instead")
     p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
@@ -41,21 +42,14 @@ def register(top, groups) -> None:
     p.set_defaults(func=_eval_sheet)
 
     p = groups["eval"].add_parser("rotation", help="safe-BO rotation (Algorithm 1) of the pocket box or a sheet")
-    p.add_argument("--pocket", type=int, default=2, help="weight pocket 0-6 of the pocket box (default 2)")
+    p.add_argument("--pocket", type=int_in(0, 6, "a pocket number"), default=2, help="weight pocket 0-6 of the pocket box (default 2)")
     p.add_argument("--object", default="pocket-box", help="object to rotate (default pocket-box)")
-    p.add_argument("--runs", type=int, default=1)
-    p.add_argument("--max-trials", type=int, default=10)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--runs", type=int_in(1, 10000, "a run count"), default=1)
+    p.add_argument("--max-trials", type=int_in(1, 10000, "a trial count"), default=10)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
     add_json_flag(p)
     p.set_defaults(func=_eval_rotation)
-
-
-def _positive(value: int, flag: str) -> None:
-    from graspchain.errors import InputError
-
-    if value < 1:
-        raise InputError(f"{flag}: expected a positive integer, got {value}")
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -64,8 +58,6 @@ def _train(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
 
-    _positive(args.ae_epochs, "--ae-epochs")
-    _positive(args.ae_max_images, "--ae-max-images")
     data = Path(args.data)
     if not any(data.glob("*/demo.npz")) and not any(data.glob("train/*/demo.npz")):
         raise InputError("holds no sheet demonstrations (expected ITEM/demo.npz from 'graspchain dataset generate "
@@ -90,7 +82,6 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     from sim.objects import get as get_object
     from sim.objects.primitives import PocketBoxSpec, SheetSpec
 
-    _positive(args.trials, "--trials")
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
         raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
@@ -135,14 +126,10 @@ def _eval_rotation(args: argparse.Namespace) -> int:
     from sim.objects import get as get_object
     from sim.objects.primitives import PocketBoxSpec, SheetSpec
 
-    _positive(args.runs, "--runs")
-    _positive(args.max_trials, "--max-trials")
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec):
         raise InputError(f"--object: expected a sheet or the pocket box, got {args.object!r}")
     if isinstance(spec, PocketBoxSpec):
-        if not 0 <= args.pocket <= 6:
-            raise InputError(f"--pocket: expected a pocket number 0-6, got {args.pocket}")
         spec = spec.replace(pocket=args.pocket)
     from grasping.sheet.rotation import optimise_rotation, rotation_json, safe_bo_settings
 

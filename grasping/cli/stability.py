@@ -18,8 +18,9 @@ from grasping.cli.common import add_backend_options
 
 
 def register(top, groups) -> None:
-    from grasping.cli.common import add_json_flag
+    from grasping.cli.common import SEED_MAX, add_json_flag, float_in, int_in
 
+    seed = int_in(0, SEED_MAX, "a seed")
     default_model = "trained/stability-gmm.npz"
     train = groups["train"].add_parser("stability", help="fit the GMM grasp-stability estimator (seed 002)")
     train.add_argument("--data", required=True, help="a tactile dataset folder (job kind 'tactile')")
@@ -29,7 +30,7 @@ def register(top, groups) -> None:
     train.add_argument("--target-fpr", type=float, default=0.10, help="FPR aimed at when choosing the threshold")
     train.add_argument("--threshold-trials", type=float, default=0.2,
                        help="share of training trials kept out of the fit to choose the threshold (default 0.2)")
-    train.add_argument("--split-seed", type=int, default=0, help="seed of the held-out weight choice")
+    train.add_argument("--split-seed", type=seed, default=0, help="seed of the held-out weight choice")
     train.add_argument("--threshold-bounds", choices=("eq3", "none"), default="none",
                        help="clip the ROC threshold into eq. (3)'s [a, b] (eq3, the seed) or not (none, default)")
     train.add_argument("--two-sigma", choices=("radius", "mass"), default="radius",
@@ -49,16 +50,16 @@ def register(top, groups) -> None:
     ev.add_argument("--model", default=default_model, help=f"trained estimator (default {default_model})")
     ev.add_argument("--svm", action="store_true", help="also train and score the one-class SVM baseline")
     ev.add_argument("--plots", default=None, help="folder for the ROC and density PNGs")
-    ev.add_argument("--split-seed", type=int, default=None, help="held-out weight seed (default: the model's)")
+    ev.add_argument("--split-seed", type=seed, default=None, help="held-out weight seed (default: the model's)")
     add_json_flag(ev)
     ev.set_defaults(func=_eval)
 
     ad = groups["eval"].add_parser("adaptation", help="supported weight with and without grasp adaptation")
     ad.add_argument("--object", default="cup", help="cola-can, food-box, box or cup (default cup)")
-    ad.add_argument("--runs", type=int, default=5, help="runs per condition (default 5)")
+    ad.add_argument("--runs", type=int_in(1, 10000, "a run count"), default=5, help="runs per condition (default 5)")
     ad.add_argument("--model", default=default_model, help=f"trained estimator (default {default_model})")
-    ad.add_argument("--rate-gps", type=float, default=5.0, help="weight added per second, g/s (default 5)")
-    ad.add_argument("--seed", type=int, default=0, help="seed of the grasp configurations")
+    ad.add_argument("--rate-gps", type=float_in(0.0, 1000.0, "a rate in g/s", low_open=True), default=5.0, help="weight added per second, g/s (default 5)")
+    ad.add_argument("--seed", type=seed, default=0, help="seed of the grasp configurations")
     ad.add_argument("--controller", default="seed", choices=("seed", "stiffen-first", "stiffness-only"),
                     help="how an unstable grasp is corrected (default seed: impedance when some f_i < 2, else "
                          "local exploration; see docs/stability.md)")
@@ -132,10 +133,6 @@ def _adaptation(args: argparse.Namespace) -> int:
     from learning.stability_pipeline import StabilityPipeline
     from sim.objects import get
 
-    if args.runs < 1:
-        raise InputError(f"--runs: expected a positive integer, got {args.runs}")
-    if args.rate_gps <= 0:
-        raise InputError(f"--rate-gps: expected a positive rate in g/s, got {args.rate_gps}")
     if not getattr(get(args.object), "seed_weights_kg", ()):
         raise InputError(f"--object: expected an object with Table I weights (cola-can, food-box, box, cup), "
                          f"got {args.object!r}")
