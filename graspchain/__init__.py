@@ -5,3 +5,5 @@ imports none of them.
 """
 
 __version__ = "0.1.0"
+"""The package version, its one source: pyproject reads it (``[tool.setuptools.dynamic]``), model
+file sidecars record it."""
