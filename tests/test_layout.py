@@ -14,6 +14,8 @@ OURS = ("graspchain", "sim", "perception", "learning", "grasping")
 CAPABILITIES = ("pour", "reactive", "stability", "sheet")
 ALLOWED = {"graspchain": {"graspchain"}, "sim": {"graspchain", "sim"}, "perception": {"graspchain", "perception"},
            "learning": {"graspchain", "learning"}}
+ENTRY_POINTS = {Path("graspchain/__main__.py")}
+"""``python -m graspchain`` runs the CLI: an entry point that nothing imports, not part of the base."""
 
 
 def _imports(path: Path) -> set[str]:
@@ -34,8 +36,8 @@ def _files(package: str) -> list[Path]:
 
 @pytest.mark.parametrize("package", sorted(ALLOWED))
 def test_base_stages_import_only_what_they_may(package):
-    bad = {f"{f.relative_to(ROOT)}: {name}" for f in _files(package) for name in _imports(f)
-           if name.split(".")[0] not in ALLOWED[package]}
+    bad = {f"{f.relative_to(ROOT)}: {name}" for f in _files(package) if f.relative_to(ROOT) not in ENTRY_POINTS
+           for name in _imports(f) if name.split(".")[0] not in ALLOWED[package]}
     assert not bad, sorted(bad)
 
 
@@ -52,6 +54,12 @@ def test_library_and_benchmarks_never_import_the_cli():
     files = [f for f in _files("grasping") if "cli" not in f.relative_to(ROOT).parts] + _files("bench")
     bad = {f"{f.relative_to(ROOT)}: {name}" for f in files for name in _imports(f)
            if name == "grasping.cli" or name.startswith("grasping.cli.")}
+    assert not bad, sorted(bad)
+
+
+def test_nothing_imports_the_entry_point():
+    files = [f for package in OURS for f in _files(package)] + _files("bench") + _files("tests")
+    bad = {f"{f.relative_to(ROOT)}: {name}" for f in files for name in _imports(f) if name == "graspchain.__main__"}
     assert not bad, sorted(bad)
 
 
