@@ -27,7 +27,6 @@ from graspchain.errors import InputError
 from graspchain.paths import TRAINED_DIR
 from perception.observations import Bottle, Observation, Sheet
 
-TRAINED = TRAINED_DIR
 GLOBAL_BO = TRAINED_DIR / "global-bo.npz"
 
 

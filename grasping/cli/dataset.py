@@ -1,4 +1,5 @@
-"""``graspchain dataset generate JOB.toml --out DIR [--workers N] [--resume]``."""
+"""``graspchain dataset generate JOB.toml|NAME --out DIR [--workers N] [--resume]``: ``NAME`` is a shipped
+spec (``tabletop-small`` for ``datasets/tabletop-small.toml``)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ def register(top, groups) -> None:
     sub = parser.add_subparsers(dest="action", metavar="ACTION")
     sub.required = True
     gen = sub.add_parser("generate", help="run a dataset job (resumable)")
-    gen.add_argument("spec", help="job spec (TOML), e.g. datasets/tabletop-small.toml")
+    gen.add_argument("spec", help="job spec (TOML), e.g. datasets/tabletop-small.toml, or the name of a shipped "
+                                 "spec, e.g. tabletop-small")
     gen.add_argument("--out", required=True, help="output folder (empty, new, or this job's for --resume)")
     add_backend_options(gen, "items")
     gen.add_argument("--resume", action="store_true", help="continue an interrupted job in --out")
@@ -23,14 +25,16 @@ def register(top, groups) -> None:
 
 def _generate(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
+    from graspchain.paths import dataset_spec
     from grasping.cli.common import emit_json
     from grasping.dataset.runner import run_job
     from grasping.dataset.spec import load_job
 
     if args.workers < 1:
         raise InputError(f"--workers: expected a positive integer, got {args.workers}")
-    spec = load_job(args.spec)
-    result = run_job(spec, args.out, spec_path=args.spec, workers=args.workers, resume=args.resume,
+    spec_path = dataset_spec(args.spec)
+    spec = load_job(spec_path)
+    result = run_job(spec, args.out, spec_path=spec_path, workers=args.workers, resume=args.resume,
                      progress=not args.no_progress, backend=args.backend, address=args.address)
     figures = {"job": spec.name, "kind": spec.kind, "out": str(result.out), "items": result.items,
                "made": result.made, "reused": result.reused, "repaired": result.repaired,

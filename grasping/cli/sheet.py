@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from graspchain.paths import TRAINED_DIR
+
 
 SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degrees by 5-20 (the seed's finish): "
                  "the rotation alone must meet the stop rule")
@@ -32,7 +34,8 @@ def register(top, groups) -> None:
     p = groups["eval"].add_parser("sheet", help="initial grasp + stand-up (+ rotation) with learned models")
     p.add_argument("--object", required=True, help="a sheet preset, e.g. business-card")
     p.add_argument("--trials", type=int, default=3)
-    p.add_argument("--models", default="trained/sheet", help="model folder (default trained/sheet)")
+    p.add_argument("--models", default=str(TRAINED_DIR / "sheet"),
+                   help="model folder (default: the shipped trained/sheet)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-rotation", action="store_true", help="stop after the stand-up")
     p.add_argument("--baseline", action="store_true", help="stand up with the every-frame baseline instead")

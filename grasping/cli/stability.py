@@ -14,13 +14,15 @@ from __future__ import annotations
 import argparse
 import sys
 
+from graspchain.paths import TRAINED_DIR
 from grasping.cli.common import add_backend_options
+
+DEFAULT_MODEL = str(TRAINED_DIR / "stability-gmm.npz")
 
 
 def register(top, groups) -> None:
     from grasping.cli.common import add_json_flag
 
-    default_model = "trained/stability-gmm.npz"
     train = groups["train"].add_parser("stability", help="fit the GMM grasp-stability estimator (seed 002)")
     train.add_argument("--data", required=True, help="a tactile dataset folder (job kind 'tactile')")
     train.add_argument("--out", default="trained/stability-gmm", help="model path without suffix (.npz + .json)")
@@ -46,7 +48,8 @@ def register(top, groups) -> None:
 
     ev = groups["eval"].add_parser("stability", help="TPR/FPR and ROC of the stability estimator")
     ev.add_argument("--data", required=True, help="the tactile dataset folder it was trained on")
-    ev.add_argument("--model", default=default_model, help=f"trained estimator (default {default_model})")
+    ev.add_argument("--model", default=DEFAULT_MODEL,
+                    help="trained estimator (default: the shipped trained/stability-gmm.npz)")
     ev.add_argument("--svm", action="store_true", help="also train and score the one-class SVM baseline")
     ev.add_argument("--plots", default=None, help="folder for the ROC and density PNGs")
     ev.add_argument("--split-seed", type=int, default=None, help="held-out weight seed (default: the model's)")
@@ -56,7 +59,8 @@ def register(top, groups) -> None:
     ad = groups["eval"].add_parser("adaptation", help="supported weight with and without grasp adaptation")
     ad.add_argument("--object", default="cup", help="cola-can, food-box, box or cup (default cup)")
     ad.add_argument("--runs", type=int, default=5, help="runs per condition (default 5)")
-    ad.add_argument("--model", default=default_model, help=f"trained estimator (default {default_model})")
+    ad.add_argument("--model", default=DEFAULT_MODEL,
+                    help="trained estimator (default: the shipped trained/stability-gmm.npz)")
     ad.add_argument("--rate-gps", type=float, default=5.0, help="weight added per second, g/s (default 5)")
     ad.add_argument("--seed", type=int, default=0, help="seed of the grasp configurations")
     ad.add_argument("--controller", default="seed", choices=("seed", "stiffen-first", "stiffness-only"),

@@ -1,10 +1,10 @@
 """The learned thin-sheet models of seed 003 and their training (no simulator).
 
-:class:`SheetModels` is one folder (``trained/sheet`` by default): ``ifee`` (conv AE, 50-d
-code), ``grnn-initial`` (GRNN, eq. 3), ``generator`` and ``generator-fee`` (key-state generator,
-:class:`learning.keystate.KeyStateMotionGenerator`), ``baseline`` and ``baseline-fee`` (the
-every-frame generator, :class:`learning.keystate.EveryFrameMotionGenerator`) and
-``sheet-models.json`` (provenance). :func:`train` fits them all from a ``sheet-demos`` job
+:class:`SheetModels` is one folder (the shipped ``trained/sheet`` by default, :data:`DEFAULT_DIR`):
+``ifee`` (conv AE, 50-d code), ``grnn-initial`` (GRNN, eq. 3), ``generator`` and ``generator-fee``
+(key-state generator, :class:`learning.keystate.KeyStateMotionGenerator`), ``baseline`` and
+``baseline-fee`` (the every-frame generator, :class:`learning.keystate.EveryFrameMotionGenerator`)
+and ``sheet-models.json`` (provenance). :func:`train` fits them all from a ``sheet-demos`` job
 folder; :func:`grasp_block` is the initial grasp (eq. 1, ``d_close = GRNN_initial(IFEE(u_i))``)
 that ``graspchain infer --sheet-back-image`` adds to a perceived sheet.
 """
@@ -19,11 +19,12 @@ import numpy as np
 
 from graspchain.errors import InputError
 from graspchain.io import atomic_write_json, read_json
+from graspchain.paths import TRAINED_DIR
 from learning.autoencoder import ConvAutoencoder
 from learning.grnn import GRNN, select_epsilon
 from learning.keystate import Demonstration, EveryFrameMotionGenerator, KeyStateMotionGenerator, MOTIONS
 
-DEFAULT_DIR = Path("trained/sheet")
+DEFAULT_DIR = TRAINED_DIR / "sheet"
 EPSILON_GRID = (0.03, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0)
 
 
