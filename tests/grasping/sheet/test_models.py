@@ -39,3 +39,10 @@ def test_grasp_block_checks_the_image_and_returns_the_distance():
     assert block["features_dim"] == 50
     with pytest.raises(InputError, match="back image"):
         grasp_block(images[0, :16], models)
+
+
+def test_the_shipped_models_load_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default folder is the shipped one, not ./trained/sheet
+    models = SheetModels.load()
+    block = grasp_block(np.zeros((192, 256), np.uint8), models)
+    assert block["model"] == "ae-grnn" and 0.0 <= block["close_distance_m"] <= 0.05
