@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml constraints.txt
 	    apt-get install -y -q libusb-1.0-0 >/dev/null 2>&1 || { apt-get update -q >/dev/null && apt-get install -y -q libusb-1.0-0 >/dev/null; }; \
 	  else echo "note: open3d needs libusb-1.0-0 (sudo apt-get install libusb-1.0-0)"; fi; \
 	fi
-	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,plot,ray,peers]'
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,plot,ray,peers,gym]'
 	touch $(STAMP)
 
 demo: setup
