@@ -30,7 +30,7 @@ from perception.pipeline import analyse
 from sim.camera import Camera, Light, orbit_pose
 from sim.depth_sensor import camera_preset
 from sim.objects.squeezable import SqueezableBottle, squeezable
-from sim.tasks.pour import GraspParams, GraspTarget, PourConfig, run_trial
+from sim.tasks.pour import GraspParams, GraspTarget, PourConfig, TrialResult, run_trial
 from sim.world import World
 
 # the seed's validation: centre and +-10 cm along the two table directions
@@ -82,13 +82,25 @@ def _bottle_detection(objects: list[Observation], near_xy) -> Bottle:
     return min(bottles, key=lambda o: float(np.hypot(o.position_m[0] - near_xy[0], o.position_m[1] - near_xy[1])))
 
 
-def observe(bottle: SqueezableBottle, place: Placement, seed: int,
-            config: EpisodeConfig = EpisodeConfig(), aim_xy=None) -> tuple[GraspTarget, Bottle]:
-    """Build the scene, render one RGBD image and perceive the bottle.
+@dataclass(frozen=True)
+class View:
+    """What the head camera delivers: ``rgb`` (H, W, 3) uint8, ``depth`` (H, W) float32 metres
+    with the sensor's noise (0 = no reading), intrinsics ``K`` (3, 3) and the world-to-camera
+    pose ``R`` (3, 3), ``t`` (3,) m (OpenCV camera frame)."""
 
-    The camera looks at ``aim_xy`` (default: the nominal table point the bottle was put at, not
-    its true position); returns the grasp target and the perceived bottle.
-    """
+    rgb: np.ndarray
+    depth: np.ndarray
+    K: np.ndarray
+    R: np.ndarray
+    t: np.ndarray
+
+
+def render_view(bottle: SqueezableBottle, place: Placement, seed: int, config: EpisodeConfig = EpisodeConfig(),
+                aim_xy=None) -> View:
+    """Build the scene, let the bottle settle and take one RGBD image.
+
+    The camera looks at ``aim_xy`` (default: ``place.xy``; episodes aim at the nominal table
+    point the bottle was put at, not its true position)."""
     rng = np.random.default_rng([int(seed), 13])
     preset = camera_preset(config.camera_preset)
     aim = place.xy if aim_xy is None else aim_xy
@@ -100,10 +112,29 @@ def observe(bottle: SqueezableBottle, place: Placement, seed: int,
         R, t = orbit_pose([aim[0], aim[1], 0.08], config.camera_distance_m,
                           np.radians(config.camera_elevation_deg) + rng.uniform(-jit, jit), rng.uniform(-jit, jit))
         frame = Camera(preset.intrinsics, R, t).render(world.bullet, Light())
-    depth = preset.noise.apply(frame.depth, rng)
-    det = _bottle_detection(analyse(frame.rgb, depth, preset.intrinsics.K, R, t, seed=int(seed)).objects, aim)
-    target = GraspTarget(det.position_m, det.grasp_height_m, det.grasp_radius_m)
-    return target, det
+    return View(frame.rgb, preset.noise.apply(frame.depth, rng), preset.intrinsics.K, R, t)
+
+
+def perceive(view: View, seed: int, near_xy) -> tuple[GraspTarget, Bottle]:
+    """Perceive the bottle nearest ``near_xy`` (world, m) in ``view``; returns the grasp target
+    and the perceived bottle (:class:`PerceptionError` when there is none)."""
+    det = _bottle_detection(analyse(view.rgb, view.depth, view.K, view.R, view.t, seed=int(seed)).objects, near_xy)
+    return GraspTarget(det.position_m, det.grasp_height_m, det.grasp_radius_m), det
+
+
+def observe(bottle: SqueezableBottle, place: Placement, seed: int,
+            config: EpisodeConfig = EpisodeConfig(), aim_xy=None) -> tuple[GraspTarget, Bottle]:
+    """Render one RGBD image (:func:`render_view`) and perceive the bottle nearest the point the
+    camera aims at (:func:`perceive`); returns the grasp target and the perceived bottle."""
+    return perceive(render_view(bottle, place, seed, config, aim_xy), seed, place.xy if aim_xy is None else aim_xy)
+
+
+def act(bottle: SqueezableBottle, place: Placement, target: GraspTarget, theta, seed: int,
+        config: EpisodeConfig = EpisodeConfig()) -> TrialResult:
+    """Run the pour trial with ``theta`` (4,: thumb, index, mrl rad, height offset m) on the
+    perceived ``target``, the bottle standing where ``place`` says."""
+    return run_trial(bottle, (*place.xy, 0.0), target, GraspParams.from_array(theta), config.task, yaw=place.yaw,
+                     seed=seed)
 
 
 @dataclass(frozen=True)
@@ -141,9 +172,7 @@ def run_episode(ep: Episode, config: EpisodeConfig = EpisodeConfig()) -> dict:
         theta = np.array([block["thumb_rad"], block["index_rad"], block["mrl_rad"], block["height_offset_m"]])
         rec["predicted_penalty"], rec["penalty_std"] = block["predicted_penalty"], block["penalty_std"]
     rec["theta"] = [float(v) for v in theta]
-    result = run_trial(bottle, (*place.xy, 0.0), target, GraspParams.from_array(theta), config.task,
-                       yaw=place.yaw, seed=ep.seed)
-    rec.update(result.to_dict())
+    rec.update(act(bottle, place, target, theta, ep.seed, config).to_dict())
     return rec
 
 

@@ -52,9 +52,14 @@ def _recoveries(commands: list[tuple[str, float]]) -> int:
     return sum(m in ("down", "open") for m, _ in commands)
 
 
-def initial_grasp(scene: SheetScene, models: SheetModels) -> float:
+def lock_down(scene: SheetScene) -> None:
+    """The initial grasp's fixed ``down`` to the ratchet-lock depth (no image read)."""
     c = scene.config
     scene.execute("down", c.approach_height_m - c.down_height_m)
+
+
+def initial_grasp(scene: SheetScene, models: SheetModels) -> float:
+    lock_down(scene)
     d = models.close_distance(scene.back_image())
     scene.execute("close", d)
     return d
@@ -105,17 +110,22 @@ def mean_demonstrated_lift(models: SheetModels) -> float:
     return float(np.mean(grnn.y_))
 
 
+def new_scene(name: str, seed: int, config: SheetTaskConfig = SheetTaskConfig()) -> SheetScene:
+    """The workcell of episode ``seed`` with sheet preset ``name`` (the sheet's placement, size
+    and friction drawn from the seed); the caller closes it."""
+    spec = get_object(name)
+    if not isinstance(spec, SheetSpec):
+        raise InputError(f"--object: expected a sheet preset, got {name!r}")
+    return SheetScene(spec, Episode.draw(spec, config, np.random.default_rng([seed, 991])), config, seed=seed)
+
+
 def episode(name: str, models: SheetModels, seed: int, baseline: bool = False,
             config: SheetTaskConfig = SheetTaskConfig(), fixed_lift_m: float | None = None) -> StandUpResult:
     """One randomised initial grasp + stand-up of object ``name`` with learned models
     (``baseline``: the every-frame generator; ``fixed_lift_m``: the learned initial grasp, then
     the blind fixed lift instead of the generator)."""
-    spec = get_object(name)
-    if not isinstance(spec, SheetSpec):
-        raise InputError(f"--object: expected a sheet preset, got {name!r}")
     t0 = time.perf_counter()
-    ep = Episode.draw(spec, config, np.random.default_rng([seed, 991]))
-    scene = SheetScene(spec, ep, config, seed=seed)
+    scene = new_scene(name, seed, config)
     try:
         d = initial_grasp(scene, models)
         if fixed_lift_m is not None:
@@ -145,5 +155,5 @@ def to_json(result: StandUpResult) -> dict:
             "judged_end": result.judged_end, "seconds": round(result.seconds, 2)}
 
 
-__all__ = ["StandUpResult", "episode", "initial_grasp", "stand_up", "stand_up_every_frame", "stand_up_fixed",
-           "mean_demonstrated_lift", "summary", "to_json"]
+__all__ = ["StandUpResult", "episode", "new_scene", "lock_down", "initial_grasp", "stand_up", "stand_up_every_frame",
+           "stand_up_fixed", "mean_demonstrated_lift", "summary", "to_json"]

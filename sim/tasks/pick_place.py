@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Generator, Protocol
 
 import numpy as np
 
@@ -149,6 +149,26 @@ def _ignore_collisions(bullet, body_a: int, body_b: int) -> None:
 def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: int = 0,
               config: TrialConfig = TrialConfig()) -> TrialResult:
     """Run ``route`` with ``spec`` under ``controller``; see the module docstring."""
+    steps = trial_steps(spec, route, seed, config)
+    try:
+        controller.reset(*next(steps))
+        sample = next(steps)
+        while True:
+            sample = steps.send(controller.step(*sample))
+    except StopIteration as done:
+        return done.value
+    finally:
+        steps.close()  # a controller that raised leaves the generator suspended: close its world
+
+
+def trial_steps(spec: FilledSpec, route: Route, seed: int = 0,
+                config: TrialConfig = TrialConfig()) -> Generator[tuple, tuple[float, float], TrialResult]:
+    """The trial of :func:`run_trial` turned inside out, for a caller that issues the commands
+    itself (a gymnasium environment): the generator first yields ``(width_m, plan_force_n)``
+    (what :meth:`GripController.reset` gets; resume it with ``next``), then at every sensor
+    sample ``(t, wrenches, width_m)`` (the arguments of :meth:`GripController.step`), to be
+    resumed with ``send((width_m, force_n))``; after the route's last sample it returns the
+    :class:`TrialResult` (``StopIteration.value``). Closing the generator early closes the world."""
     t_wall = time.perf_counter()
     rng = np.random.default_rng(seed)
     dz = rng.uniform(-1, 1) * config.grasp_height_jitter_m
@@ -165,7 +185,7 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
         open_w = min(spec.grasp_width_m + 2 * config.open_margin_m, config.gripper.max_width_m)
         gripper = ParallelGripper(world, config.gripper, grasp, width_m=open_w)
         sensors = FingertipSensors(gripper, config.sensor, seed=rng, other=obj.body)
-        controller.reset(gripper.width(), plan_force(spec, config))
+        yield gripper.width(), plan_force(spec, config)
         n_steps = int(round(route.duration_s / config.timestep_s))
         carry = (route.phase_start("lift"), route.phase_start("place"))
         ref_rel = None
@@ -188,7 +208,7 @@ def run_trial(spec: FilledSpec, route: Route, controller: GripController, seed: 
             sample = sensors.read()
             normal = -sensors.last_true[:, 2]
             width = gripper.width()
-            cmd_w, cmd_f = controller.step(t, sample, width)
+            cmd_w, cmd_f = yield t, sample, width
             gripper.command_width(cmd_w)
             gripper.set_force(cmd_f)
             if dropped_at is None:

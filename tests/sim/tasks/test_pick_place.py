@@ -1,10 +1,11 @@
 """Trial outcomes from physics: a firm fixed width holds, a light one drops (and the dropped object
-no longer touches the gripper), a hard squeeze crushes the cup."""
+no longer touches the gripper), a hard squeeze crushes the cup; the step-wise trial is the same trial."""
 
+import numpy as np
 import pytest
 
 from sim.objects.contents import get
-from sim.tasks.pick_place import run_trial
+from sim.tasks.pick_place import run_trial, trial_steps
 from sim.tasks.routes import Keyframe, Route
 
 SHORT = Route("short", [Keyframe(0.0, phase="start"), Keyframe(2.0, phase="grasp"),
@@ -53,3 +54,45 @@ def test_cup_crushed_by_a_hard_squeeze():
     assert res.outcome == "crushed"
     assert res.max_normal_n > spec.crush_limit_n
     assert res.failure_time_s == res.crush_time_s and 0.0 < res.crush_time_s < 3.5
+
+
+class Squeeze:
+    """Closes while the pads read less than 10 N on average, then holds: commands that depend on
+    the samples, so a step-wise run that fed them back wrongly would diverge."""
+
+    def reset(self, width_m, plan_force_n):
+        self.width = width_m
+
+    def step(self, t, wrenches, width_m):
+        if -np.mean(wrenches[:, 2]) < 10.0:
+            self.width -= 0.0004
+        return self.width, 30.0
+
+
+def test_trial_steps_is_the_trial_run_trial_runs():
+    spec = get("water-bottle")
+    expected = run_trial(spec, SHORT, Squeeze(), seed=3)
+    ctrl, steps = Squeeze(), trial_steps(spec, SHORT, seed=3)
+    ctrl.reset(*next(steps))
+    samples = 0
+    try:
+        sample = next(steps)
+        while True:
+            samples += 1
+            sample = steps.send(ctrl.step(*sample))
+    except StopIteration as done:
+        got = done.value
+    assert samples == len(expected.trace["t"]) > 300
+    assert {k: v for k, v in got.summary().items() if k != "wall_s"} == \
+        {k: v for k, v in expected.summary().items() if k != "wall_s"}
+    for key, values in expected.trace.items():
+        assert np.array_equal(got.trace[key], values), key
+
+
+def test_closing_trial_steps_early_closes_its_world():
+    steps = trial_steps(get("water-bottle"), SHORT, seed=0)
+    next(steps)
+    next(steps)
+    world = steps.gi_frame.f_locals["world"]
+    steps.close()
+    assert world._closed
