@@ -110,12 +110,18 @@ def mean_demonstrated_lift(models: SheetModels) -> float:
     return float(np.mean(grnn.y_))
 
 
-def new_scene(name: str, seed: int, config: SheetTaskConfig = SheetTaskConfig()) -> SheetScene:
-    """The workcell of episode ``seed`` with sheet preset ``name`` (the sheet's placement, size
-    and friction drawn from the seed); the caller closes it."""
+def sheet_preset(name: str) -> SheetSpec:
+    """The sheet preset ``name``; :class:`InputError` for an unknown name or another object."""
     spec = get_object(name)
     if not isinstance(spec, SheetSpec):
         raise InputError(f"--object: expected a sheet preset, got {name!r}")
+    return spec
+
+
+def new_scene(name: str, seed: int, config: SheetTaskConfig = SheetTaskConfig()) -> SheetScene:
+    """The workcell of episode ``seed`` with sheet preset ``name`` (the sheet's placement, size
+    and friction drawn from the seed); the caller closes it."""
+    spec = sheet_preset(name)
     return SheetScene(spec, Episode.draw(spec, config, np.random.default_rng([seed, 991])), config, seed=seed)
 
 
@@ -155,5 +161,5 @@ def to_json(result: StandUpResult) -> dict:
             "judged_end": result.judged_end, "seconds": round(result.seconds, 2)}
 
 
-__all__ = ["StandUpResult", "episode", "new_scene", "lock_down", "initial_grasp", "stand_up", "stand_up_every_frame",
-           "stand_up_fixed", "mean_demonstrated_lift", "summary", "to_json"]
+__all__ = ["StandUpResult", "episode", "sheet_preset", "new_scene", "lock_down", "initial_grasp", "stand_up",
+           "stand_up_every_frame", "stand_up_fixed", "mean_demonstrated_lift", "summary", "to_json"]
