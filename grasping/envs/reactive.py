@@ -110,6 +110,9 @@ class ReactiveGraspEnv(SeededEnv):
             return obs, reward, False, False, info
         except StopIteration as done:
             result = done.value
+        except Exception:
+            self._steps = None  # the trial raised (a physics blow-up): its world is closed, the episode over
+            raise
         self._steps = None
         _, obs, info = self._view(self._sample)  # the route is over: the last sample's observation
         reward += self.success_reward if result.outcome == "success" else self.failure_reward

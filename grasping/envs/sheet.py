@@ -77,7 +77,11 @@ class SheetStandUpEnv(SeededEnv):
         a = self._checked(action)
         motion, amount = MOTIONS[a // len(self.amounts_m)], self.amounts_m[a % len(self.amounts_m)]
         scene = self._scene
-        scene.execute(motion, amount)
+        try:
+            scene.execute(motion, amount)
+        except Exception:
+            self.close()  # a physics blow-up ends the episode
+            raise
         self._commands += 1
         s = scene.sheet_state()
         reward, terminated = 0.0, False
