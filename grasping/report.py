@@ -1,11 +1,22 @@
 """The reproduction report: every seed table next to our measured figures, from benchmark outputs.
 
-``graspchain report --runs DIR --out report/`` reads ``DIR/<topic>.json`` — the one JSON object
-that ``bench/<topic>.py --json`` prints — and writes ``report/index.html`` and
-``report/report.md``. For each topic with a comparison in :data:`COMPARISONS`, a table shows the
-seed's published number beside ours (looked up in the JSON by a key path); every topic also gets
-its full figures as generic tables, and every PNG named in its ``plots`` list (or lying in DIR)
-is copied next to the report. Nothing is typed in but the seeds' own numbers.
+``graspchain report --runs DIR --out report/ [--img FOLDER]`` reads every ``*.json`` under DIR
+(``DIR/<topic>.json``, the one JSON object that ``bench/<topic>.py --json`` prints, and the
+runs kept in subfolders such as ``DIR/extra/``, each its own section named by its relative
+path) and writes ``report/index.html`` and ``report/report.md``:
+
+- population test runs (``graspchain eval population``, issue 21: any run with ``task``,
+  ``split``, ``n_objects``, ``method`` and ``baseline``) first, per task the method's and the
+  baseline's rate with their 95 % Wilson intervals beside the seed's number;
+- for each topic with a comparison in :data:`COMPARISONS`, the seed's published number beside
+  ours (looked up in the JSON by a key path);
+- every value of every run in full: nested objects as nested tables (folded into ``<details>``
+  in HTML) and as indented lists in Markdown;
+- every PNG a run names anywhere in its JSON (or lying in DIR as ``<topic>*.png``), copied to
+  ``report/img/``, and every other PNG of the figures folder (default: ``img/`` beside DIR, e.g.
+  ``docs/img`` for ``docs/runs``) under "Other figures", grouped by the topic their name starts with.
+
+Nothing is typed in but the seeds' own numbers.
 """
 
 from __future__ import annotations
@@ -195,7 +206,18 @@ def _lookup(data: Any, path: tuple) -> Any:
     return data
 
 
+POPULATION_SEEDS: dict[str, tuple[str, str]] = {
+    "pour": ("bottle", "global model, unseen bottles D, E and the juice box together"),
+    "stability": ("stability", "GMM TPR, unseen object (cup)"),
+}
+"""The seed's number beside a population test run of a task: (topic, label) of its row in :data:`COMPARISONS`."""
+
+POPULATION_KEYS = ("task", "split", "n_objects", "method", "baseline")
+OUTCOME_KEYS = ("name", "successes", "trials", "rate", "wilson95")
+
+
 def _fmt(value: Any, scale: float = 1.0) -> str:
+    """A looked-up figure of a comparison row: numbers to 4 significant digits (times ``scale``)."""
     if value is None:
         return "—"
     if isinstance(value, bool):
@@ -206,8 +228,92 @@ def _fmt(value: Any, scale: float = 1.0) -> str:
             return str(value)
         return f"{v:.4g}"
     if isinstance(value, (list, dict)):
-        return json.dumps(value, sort_keys=True)[:120]
+        return json.dumps(value, sort_keys=True)
     return str(value)
+
+
+def _is_leaf(value: Any) -> bool:
+    """A value written on one line: a scalar, an empty container or a list of scalars."""
+    if isinstance(value, dict):
+        return not value
+    if isinstance(value, list):
+        return not any(isinstance(v, (dict, list)) for v in value)
+    return True
+
+
+def _text(value: Any) -> str:
+    """A leaf in full: numbers as JSON writes them (every digit), yes/no, — for null, lists as JSON."""
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, str):
+        return value
+    return json.dumps(value)
+
+
+def _rows(value: Any) -> list[dict] | None:
+    """The rows of a value that reads as a table (a list of objects, or an object of objects)."""
+    if isinstance(value, list) and value and all(isinstance(r, dict) for r in value):
+        return value
+    if isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
+        return [{"": k, **v} for k, v in value.items()]
+    return None
+
+
+def _columns(rows: list[dict]) -> list[str]:
+    return list(dict.fromkeys(k for row in rows for k in row))
+
+
+def _html_block(value: Any) -> str:
+    """A nested value as HTML: a table (a column per key) for rows, else a key/value table or a
+    list; nested cells fold into ``<details>`` blocks. Nothing is cut."""
+    esc = html.escape
+    rows = _rows(value)
+    if rows is not None:
+        cols = _columns(rows)
+        return ("<table><tr>" + "".join(f"<th>{esc(c)}</th>" for c in cols) + "</tr>"
+                + "".join("<tr>" + "".join(f"<td>{_html_cell(row.get(c))}</td>" for c in cols) + "</tr>"
+                          for row in rows) + "</table>")
+    if isinstance(value, dict):
+        return "<table>" + "".join(f"<tr><th>{esc(str(k))}</th><td>{_html_cell(v)}</td></tr>"
+                                   for k, v in value.items()) + "</table>"
+    if isinstance(value, list):
+        return "<ol start='0'>" + "".join(f"<li>{_html_cell(v)}</li>" for v in value) + "</ol>"
+    return esc(_text(value))
+
+
+def _html_cell(value: Any) -> str:
+    if _is_leaf(value):
+        return html.escape(_text(value))
+    what = f"{len(value)} keys" if isinstance(value, dict) else f"{len(value)} items"
+    return f"<details><summary>{what}</summary>{_html_block(value)}</details>"
+
+
+def _md_cell(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def _md_block(value: Any) -> list[str]:
+    """A nested value as Markdown lines: a table when every cell is a leaf, else an indented list."""
+    rows = _rows(value)
+    if rows is not None and all(_is_leaf(v) for row in rows for v in row.values()):
+        cols = _columns(rows)
+        return (["| " + " | ".join(_md_cell(c) for c in cols) + " |", "|" + "---|" * len(cols)]
+                + ["| " + " | ".join(_md_cell(_text(row.get(c))) for c in cols) + " |" for row in rows])
+    return _md_list(value, 0)
+
+
+def _md_list(value: Any, level: int) -> list[str]:
+    items = value.items() if isinstance(value, dict) else ((f"[{i}]", v) for i, v in enumerate(value))
+    lines = []
+    for key, v in items:
+        if _is_leaf(v):
+            lines.append(f"{'  ' * level}- {key}: {_text(v)}")
+        else:
+            lines.append(f"{'  ' * level}- {key}:")
+            lines += _md_list(v, level + 1)
+    return lines
 
 
 def _is_seed(value: Any) -> bool:
@@ -226,108 +332,262 @@ def _seeds(data: dict) -> dict:
 
 
 def load_runs(runs: str | Path) -> dict[str, dict]:
+    """Every ``*.json`` under ``runs`` (subfolders such as ``extra/`` included), keyed by its path
+    relative to ``runs`` without the suffix (``bottle``, ``extra/sheet-fixed-lift``)."""
     folder = Path(runs)
     if not folder.is_dir():
         raise InputError("runs folder not found (expected a folder of bench/<topic>.py --json outputs)",
                          source=str(folder))
     out = {}
-    for path in sorted(folder.glob("*.json")):
+    for path in sorted(folder.rglob("*.json")):
         data = read_json(path, "benchmark output")
         if not isinstance(data, dict):
             raise InputError("expected one JSON object (the output of a bench script with --json)",
                              source=str(path))
-        out[path.stem] = data
+        out[path.relative_to(folder).with_suffix("").as_posix()] = data
     if not out:
         raise InputError("holds no <topic>.json benchmark outputs", source=str(folder))
     return out
 
 
-def _tables(data: dict) -> tuple[list[tuple[str, str]], list[tuple[str, list[dict]]]]:
-    """Split a bench object into scalar figures and lists of rows (lists of flat dicts)."""
-    scalars, tables = [], []
-    for key in sorted(data):
-        value = data[key]
-        if isinstance(value, list) and value and all(isinstance(r, dict) for r in value):
-            tables.append((key, value))
-        elif isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
-            tables.append((key, [{"": k, **v} for k, v in value.items()]))
-        elif key != "plots":
-            scalars.append((key, _fmt(value)))
-    return scalars, tables
+def _is_population(data: dict) -> bool:
+    """The shape of an ``eval population`` output (issue 21): task, split, n_objects and the
+    method's and the baseline's name, successes, trials, rate and wilson95 = [low, high]."""
+    def outcome(o: Any) -> bool:
+        return (isinstance(o, dict) and all(k in o for k in OUTCOME_KEYS) and isinstance(o["wilson95"], list)
+                and len(o["wilson95"]) == 2)
+
+    return all(k in data for k in POPULATION_KEYS) and outcome(data["method"]) and outcome(data["baseline"])
 
 
-def _plots(topic: str, data: dict, runs_dir: Path, out: Path) -> list[str]:
-    names = []
-    candidates = [Path(p) for p in data.get("plots", []) if isinstance(p, str)]
-    candidates += sorted(runs_dir.glob(f"{topic}*.png"))
-    for src in candidates:
-        if not src.is_absolute():  # relative to the working folder, the runs folder or one above it
-            bases = [Path.cwd(), runs_dir, *runs_dir.resolve().parents]
-            src = next((b / src for b in bases if (b / src).is_file()), src)
-        if src.is_file() and src.suffix == ".png":
-            dst = out / "img" / f"{topic}-{src.name}" if not src.name.startswith(topic) else out / "img" / src.name
+def population_runs(runs: dict[str, dict], runs_dir: Path) -> dict[str, dict]:
+    """The population test runs among ``runs``: those of that shape; a ``population-*.json``
+    of another shape is an error naming the file."""
+    out = {}
+    for topic, data in runs.items():
+        if _is_population(data):
+            out[topic] = data
+        elif Path(topic).name.startswith("population-"):
+            raise InputError(f"expected a population test run (keys {', '.join(POPULATION_KEYS)}; method and "
+                             f"baseline with {', '.join(OUTCOME_KEYS)}, wilson95 = [low, high])",
+                             source=str(runs_dir / f"{topic}.json"))
+    return out
+
+
+def _population_seed(task: str) -> str:
+    topic, label = POPULATION_SEEDS.get(task, ("", ""))
+    return next((r.seed for r in COMPARISONS.get(topic, []) if r.label == label), "—")
+
+
+def _outcome(o: dict) -> str:
+    lo, hi = o["wilson95"]
+    return (f"{o['name']}: {o['successes']}/{o['trials']} = {100 * o['rate']:.1f} % "
+            f"(95 % Wilson {100 * lo:.1f}-{100 * hi:.1f} %)")
+
+
+def _population_rows(pops: dict[str, dict]) -> list[list[str]]:
+    """Per task (then run): the method's rate with its interval, the baseline's, the seed's number."""
+    ordered = sorted(pops.items(), key=lambda kv: (str(kv[1]["task"]), kv[0]))
+    return [[str(d["task"]), topic, str(d["split"]), str(d["n_objects"]), _outcome(d["method"]),
+             _outcome(d["baseline"]), _population_seed(str(d["task"]))] for topic, d in ordered]
+
+
+class _Figures:
+    """The PNGs of the report: found from the references in the runs, copied once each to
+    ``out/img/`` under their own name (a number added where two files share one)."""
+
+    def __init__(self, runs_dir: Path, img_dir: Path | None, out: Path):
+        self.runs_dir, self.img_dir, self.out = runs_dir, img_dir, out
+        self.copied: dict[Path, str] = {}
+
+    def resolve(self, ref: str) -> Path | None:
+        """``ref`` as written in a run: absolute, or relative to the runs folder, a folder above it
+        or the working folder; else a file of that name in the figures folder."""
+        src = Path(ref)
+        candidates = [src] if src.is_absolute() else [b / src for b in (self.runs_dir, *self.runs_dir.resolve().parents,
+                                                                        Path.cwd())]
+        if self.img_dir is not None:
+            candidates.append(self.img_dir / src.name)
+        return next((c.resolve() for c in candidates if c.is_file()), None)
+
+    def copy(self, src: Path) -> str:
+        if src not in self.copied:
+            taken = set(self.copied.values())
+            name, k = src.name, 1
+            while f"img/{name}" in taken:
+                k += 1
+                name = f"{src.stem}-{k}{src.suffix}"
+            dst = self.out / "img" / name
             dst.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, dst)
-            names.append(f"img/{dst.name}")
-    return sorted(set(names))
+            if not (dst.exists() and dst.resolve() == src):
+                shutil.copyfile(src, dst)
+            self.copied[src] = f"img/{name}"
+        return self.copied[src]
 
 
-def build(runs: str | Path, out: str | Path, packages: dict[str, str]) -> dict[str, Path]:
+def _png_refs(value: Any) -> list[str]:
+    """Every string value ending in ``.png`` anywhere in a run (nested objects and lists included)."""
+    if isinstance(value, str):
+        return [value] if value.lower().endswith(".png") else []
+    items = value.values() if isinstance(value, dict) else value if isinstance(value, list) else ()
+    return [ref for v in items for ref in _png_refs(v)]
+
+
+def _topic_figures(topic: str, data: dict, figures: _Figures) -> tuple[list[Path], list[str]]:
+    """A run's figures (named in it, or ``<topic>*.png`` lying beside it) and the references not found."""
+    found, missing = [], []
+    for ref in dict.fromkeys(_png_refs(data)):
+        src = figures.resolve(ref)
+        if src is None:
+            missing.append(ref)
+        else:
+            found.append(src)
+    found += [p.resolve() for p in sorted(figures.runs_dir.glob(f"{topic}*.png"))]
+    return list(dict.fromkeys(found)), missing
+
+
+def _prefix_group(name: str, topics: list[str]) -> str:
+    """The topic a figure's file name starts with (``sheet-backcam.png``: ``sheet``), else ``other``."""
+    hits = [t for t in topics if name.startswith(t) and name[len(t):len(t) + 1] in ("-", "_", ".")]
+    return max(hits, key=len) if hits else "other"
+
+
+Section = tuple[list[str], list[str]]
+"""A part of the report: its Markdown lines and its HTML pieces."""
+
+
+def _image(name: str, src: Path, alt: str) -> Section:
+    return [f"![{alt}]({name})", ""], [f'<p><img src="{html.escape(name)}" alt="{html.escape(src.name)}" '
+                                       f'style="max-width:900px"></p>']
+
+
+def _population_section(pops: dict[str, dict]) -> Section:
+    esc = html.escape
+    md, body = ["## Population test runs", ""], ["<h2>Population test runs</h2>"]
+    if not pops:
+        return md + ["no population test runs yet", ""], body + ["<p>no population test runs yet</p>"]
+    head = ["task", "run", "split", "objects", "method", "baseline", "seed (published)"]
+    rows = _population_rows(pops)
+    md += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    md += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows] + [""]
+    body.append("<table><tr>" + "".join(f"<th>{esc(c)}</th>" for c in head) + "</tr>"
+                + "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in row) + "</tr>" for row in rows)
+                + "</table>")
+    return md, body
+
+
+def _comparison_section(d: dict, rows: list[Row]) -> Section:
+    """The seed's number beside ours for each row of :data:`COMPARISONS`."""
+    esc = html.escape
+    md = ["| figure | seed (published) or target | ours |", "|---|---|---|"]
+    body = ["<table><tr><th>figure</th><th>seed (published) or target</th><th>ours</th></tr>"]
+    for r in rows:
+        value = _lookup(d, r.path)
+        if r.reduce is not None and value is not None:
+            try:
+                value = r.reduce(value)
+            except (KeyError, TypeError, ValueError):
+                value = None
+        ours = _fmt(value, r.scale) + (f" {r.unit}" if r.unit and value is not None else "")
+        md.append(f"| {r.label} | {r.seed} | {_md_cell(ours)} |")
+        body.append(f"<tr><td>{esc(r.label)}</td><td>{esc(r.seed)}</td><td>{esc(ours)}</td></tr>")
+    return md + [""], body + ["</table>"]
+
+
+def _figures_section(d: dict) -> Section:
+    """Every value of a run in full: the leaves in one key/value table, each nested value after it."""
+    esc = html.escape
+    md: list[str] = []
+    body: list[str] = []
+    leaves = [(k, _text(d[k])) for k in sorted(d) if _is_leaf(d[k])]
+    if leaves:
+        md += ["| key | value |", "|---|---|"] + [f"| {_md_cell(k)} | {_md_cell(v)} |" for k, v in leaves] + [""]
+        body.append("<table>" + "".join(f"<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>" for k, v in leaves)
+                    + "</table>")
+    for key in sorted(k for k in d if not _is_leaf(d[k])):
+        md += [f"**{key}**", ""] + _md_block(d[key]) + [""]
+        body.append(f"<h3>{esc(key)}</h3>{_html_block(d[key])}")
+    return md, body
+
+
+def _run_section(topic: str, d: dict, figures: _Figures) -> tuple[Section, list[Path]]:
+    """One run: its title, its seed comparison, its figures in full, its plots; and the PNGs shown."""
+    title = TITLES.get(topic, topic)
+    md, body = [f"## {title}", ""], [f"<h2>{html.escape(title)}</h2>"]
+    parts = [_comparison_section(d, COMPARISONS[topic])] if topic in COMPARISONS else []
+    for m, b in parts + [_figures_section(d)]:
+        md += m
+        body += b
+    found, missing = _topic_figures(topic, d, figures)
+    for src in found:
+        m, b = _image(figures.copy(src), src, topic)
+        md += m
+        body += b
+    for ref in missing:
+        md += [f"figure not found: {ref}", ""]
+        body.append(f"<p>figure not found: {html.escape(ref)}</p>")
+    return (md, body), found
+
+
+def _other_figures_section(others: list[Path], img_dir: Path, topics: list[str], figures: _Figures) -> Section:
+    """The PNGs of the figures folder that no run names, grouped by the topic their name starts with."""
+    if not others:
+        return [], []
+    note = f"Figures in {img_dir.name}/ that no run names."
+    md, body = ["## Other figures", "", note, ""], [f"<h2>Other figures</h2><p>{html.escape(note)}</p>"]
+    groups: dict[str, list[Path]] = {}
+    for src in others:
+        groups.setdefault(_prefix_group(src.name, topics), []).append(src)
+    for group in sorted(groups, key=lambda g: (g == "other", g)):
+        title = TITLES.get(group, group)
+        md += [f"### {title}", ""]
+        body.append(f"<h3>{html.escape(title)}</h3>")
+        for src in groups[group]:
+            m, b = _image(figures.copy(src), src, src.stem)
+            md += m
+            body += b
+    return md, body
+
+
+def _list_section(title: str, items: list[str]) -> Section:
+    return ([f"## {title}", ""] + [f"- {i}" for i in items] + [""],
+            [f"<h2>{html.escape(title)}</h2><ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in items) + "</ul>"])
+
+
+def build(runs: str | Path, out: str | Path, packages: dict[str, str],
+          img: str | Path | None = None) -> dict[str, Path]:
+    """Write ``out/index.html`` and ``out/report.md`` from every run under ``runs``. ``img`` is a
+    folder of figures, every PNG of which is shown (default: the ``img`` folder beside ``runs``,
+    if there is one); those that no run names go under "Other figures"."""
     runs_dir = Path(runs)
     data = load_runs(runs_dir)
+    if img is not None and not Path(img).is_dir():
+        raise InputError("figures folder not found (expected a folder of PNGs, --img)", source=str(img))
+    img_dir = Path(img) if img is not None else runs_dir.resolve().parent / "img"
+    img_dir = img_dir if img_dir.is_dir() else None
+    pops = population_runs(data, runs_dir)
     out = ensure_writable_dir(out)
-    md: list[str] = ["# graspchain reproduction report", ""]
-    body: list[str] = ["<h1>graspchain reproduction report</h1>"]
+    figures = _Figures(runs_dir, img_dir, out)
+    sections = [(["# graspchain reproduction report", ""], ["<h1>graspchain reproduction report</h1>"]),
+                _population_section(pops)]
+    shown: set[Path] = set()
+    for topic in sorted(data, key=lambda t: (list(TITLES).index(t) if t in TITLES else 99, t)):
+        section, found = _run_section(topic, data[topic], figures)
+        sections.append(section)
+        shown.update(found)
+    if img_dir is not None:
+        others = [p for p in (q.resolve() for q in sorted(img_dir.rglob("*.png"))) if p not in shown]
+        topics = sorted(set(TITLES) | {t for t in data if "/" not in t})
+        sections.append(_other_figures_section(others, img_dir, topics, figures))
     seeds = {(topic if k in ("seed", "seeds") else f"{topic} {k}"): v
              for topic, d in data.items() for k, v in _seeds(d).items()}
-    for topic in sorted(data, key=lambda t: (list(TITLES).index(t) if t in TITLES else 99, t)):
-        d = data[topic]
-        title = TITLES.get(topic, topic)
-        md += [f"## {title}", ""]
-        body.append(f"<h2>{html.escape(title)}</h2>")
-        rows = COMPARISONS.get(topic, [])
-        if rows:
-            md += ["| figure | seed (published) or target | ours |", "|---|---|---|"]
-            body.append("<table><tr><th>figure</th><th>seed (published) or target</th><th>ours</th></tr>")
-            for r in rows:
-                value = _lookup(d, r.path)
-                if r.reduce is not None and value is not None:
-                    try:
-                        value = r.reduce(value)
-                    except (KeyError, TypeError, ValueError):
-                        value = None
-                ours = _fmt(value, r.scale) + (f" {r.unit}" if r.unit and value is not None else "")
-                md.append(f"| {r.label} | {r.seed} | {ours} |")
-                body.append(f"<tr><td>{html.escape(r.label)}</td><td>{html.escape(r.seed)}</td>"
-                            f"<td>{html.escape(ours)}</td></tr>")
-            body.append("</table>")
-            md.append("")
-        scalars, tables = _tables(d)
-        if scalars:
-            md += ["| key | value |", "|---|---|"] + [f"| {k} | {v} |" for k, v in scalars] + [""]
-            body.append("<table>" + "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
-                                            for k, v in scalars) + "</table>")
-        for name, table in tables:
-            cols = list(dict.fromkeys(k for row in table for k in row))
-            md += [f"**{name}**", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-            md += ["| " + " | ".join(_fmt(row.get(c)) for c in cols) + " |" for row in table] + [""]
-            body.append(f"<h3>{html.escape(name)}</h3><table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols)
-                        + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(row.get(c)))}</td>" for c in cols)
-                                            + "</tr>" for row in table) + "</table>")
-        for img in _plots(topic, d, runs_dir, out):
-            md += [f"![{topic}]({img})", ""]
-            body.append(f'<p><img src="{html.escape(img)}" style="max-width:900px"></p>')
-    md += ["## Package versions", ""] + [f"- {k} {v}" for k, v in sorted(packages.items())] + [""]
-    md += ["## Seeds used", ""] + [f"- {k}: {json.dumps(v)}" for k, v in sorted(seeds.items())] + [""]
-    body.append("<h2>Package versions</h2><ul>" + "".join(f"<li>{html.escape(k)} {html.escape(v)}</li>"
-                                                        for k, v in sorted(packages.items())) + "</ul>")
-    body.append("<h2>Seeds used</h2><ul>" + "".join(f"<li>{html.escape(k)}: {html.escape(json.dumps(v))}</li>"
-                                                    for k, v in sorted(seeds.items())) + "</ul>")
-    style = "body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse;margin:1em 0}" \
-            "td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px}"
+    sections.append(_list_section("Package versions", [f"{k} {v}" for k, v in sorted(packages.items())]))
+    sections.append(_list_section("Seeds used", [f"{k}: {json.dumps(v)}" for k, v in sorted(seeds.items())]))
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse;margin:1em 0}"
+             "td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;vertical-align:top}th{text-align:left}")
     page = f"<!doctype html><html><head><meta charset='utf-8'><title>graspchain report</title><style>{style}</style>" \
-           f"</head><body>{''.join(body)}</body></html>\n"
+           f"</head><body>{''.join(b for _, body in sections for b in body)}</body></html>\n"
     paths = {"html": out / "index.html", "markdown": out / "report.md"}
     atomic_write_text(paths["html"], page)
-    atomic_write_text(paths["markdown"], "\n".join(md))
+    atomic_write_text(paths["markdown"], "\n".join(line for md, _ in sections for line in md))
     return paths
