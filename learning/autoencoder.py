@@ -17,7 +17,7 @@ from __future__ import annotations
 import contextlib
 import numbers
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import torch
@@ -59,8 +59,9 @@ def _check_training_args(model) -> None:
 
 
 def _train(net: nn.Module, data: torch.Tensor, epochs: int, batch_size: int, lr: float,
-           rng: np.random.Generator) -> list[float]:
-    """Adam on the MSE reconstruction loss; returns the mean training loss of every epoch."""
+           rng: np.random.Generator, on_epoch: Callable[[int, float], None] | None = None) -> list[float]:
+    """Adam on the MSE reconstruction loss; returns the mean training loss of every epoch and
+    calls ``on_epoch(epochs_done, loss)`` after each (it changes nothing in the training)."""
     opt = torch.optim.Adam(net.parameters(), lr=float(lr))
     n = data.shape[0]
     history = []
@@ -76,6 +77,8 @@ def _train(net: nn.Module, data: torch.Tensor, epochs: int, batch_size: int, lr:
             opt.step()
             total += float(loss.detach()) * batch.shape[0]
         history.append(total / n)
+        if on_epoch is not None:
+            on_epoch(len(history), history[-1])
     net.eval()
     return history
 
@@ -181,14 +184,15 @@ class ConvAutoencoder(ParamsMixin):
             raise InputError("ConvAutoencoder: call fit() (or load()) first")
         return net
 
-    def fit(self, images) -> "ConvAutoencoder":
-        """Train on ``images`` (n, height, width); sets ``net_`` and ``loss_history_`` (MSE per epoch)."""
+    def fit(self, images, on_epoch: Callable[[int, float], None] | None = None) -> "ConvAutoencoder":
+        """Train on ``images`` (n, height, width); sets ``net_`` and ``loss_history_`` (MSE per epoch).
+        ``on_epoch(epochs_done, loss)``, if given, is called after every epoch (e.g. a progress bar)."""
         self._validate()
         _check_training_args(self)
         data = self._images(images)
         with _deterministic(self.random_state) as rng:
             self.net_ = _ConvNet(self.height, self.width, self.code_dim, self.channels)
-            self.loss_history_ = _train(self.net_, data, self.epochs, self.batch_size, self.lr, rng)
+            self.loss_history_ = _train(self.net_, data, self.epochs, self.batch_size, self.lr, rng, on_epoch)
         return self
 
     def encode(self, images) -> np.ndarray:

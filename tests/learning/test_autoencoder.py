@@ -101,3 +101,13 @@ def test_dense_autoencoder_fee_shapes_training_and_round_trip(tmp_path):
         loaded.encode(np.zeros((2, 50)))
     with pytest.raises(ModelFileError, match="not found"):
         DenseAutoencoder.load(tmp_path / "missing")
+
+
+def test_fit_calls_on_epoch_after_every_epoch_and_trains_the_same():
+    imgs = blobs(8, 16, 16, seed=2)
+    params = dict(height=16, width=16, code_dim=4, channels=(4, 4), epochs=3, batch_size=4, random_state=3)
+    calls = []
+    a = ConvAutoencoder(**params).fit(imgs, on_epoch=lambda epoch, loss: calls.append((epoch, loss)))
+    b = ConvAutoencoder(**params).fit(imgs)
+    assert calls == list(zip((1, 2, 3), a.loss_history_)) and a.loss_history_ == b.loss_history_
+    np.testing.assert_array_equal(a.encode(imgs), b.encode(imgs))
