@@ -3,13 +3,16 @@
 The benchmark scripts live in the repository's ``bench/`` folder (they are not part of the
 installed package); this command finds them next to the package and runs one with the
 arguments given after ``--`` (``graspchain bench scale -- --json`` prints its one JSON
-object; ``-- --help`` shows the script's own options).
+object; ``-- --help`` shows the script's own options). ``--no-progress`` (before ``--``) turns
+off the script's tqdm bars (``TQDM_DISABLE=1`` in its environment).
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from grasping.cli.common import add_progress_flag
 
 BENCH_DIR = Path(__file__).resolve().parents[2] / "bench"
 TOPICS = {"foundation": "world, cameras, dataset throughput (issue 2)",
@@ -25,11 +28,13 @@ TOPICS = {"foundation": "world, cameras, dataset throughput (issue 2)",
 def register(top, groups) -> None:
     for topic, help_text in TOPICS.items():
         p = groups["bench"].add_parser(topic, help=help_text, add_help=False)
+        add_progress_flag(p)
         p.add_argument("args", nargs=argparse.REMAINDER, help="arguments for bench/%s.py (--help for its own)" % topic)
         p.set_defaults(func=_bench, topic=topic)
 
 
 def _bench(args: argparse.Namespace) -> int:
+    import os
     import subprocess
     import sys
 
@@ -40,4 +45,5 @@ def _bench(args: argparse.Namespace) -> int:
         raise InputError("benchmark script not found (the bench/ folder of a source checkout is needed)",
                          source=str(script))
     extra = args.args[1:] if args.args[:1] == ["--"] else args.args
-    return subprocess.run([sys.executable, str(script), *extra], cwd=BENCH_DIR.parent).returncode
+    env = {**os.environ, "TQDM_DISABLE": "1"} if args.no_progress else None
+    return subprocess.run([sys.executable, str(script), *extra], cwd=BENCH_DIR.parent, env=env).returncode

@@ -1,4 +1,4 @@
-"""Helpers shared by the command modules: JSON output, dataclass-built options, log locks."""
+"""Helpers shared by the command modules: JSON output, progress bars, dataclass-built options, log locks."""
 
 from __future__ import annotations
 
@@ -24,6 +24,29 @@ def emit_json(obj: Any) -> None:
 def add_json_flag(parser: argparse.ArgumentParser, help: str = "print one JSON object with the figures on stdout") -> None:
     """``--json``: the command prints exactly one JSON object on stdout (:func:`emit_json`)."""
     parser.add_argument("--json", action="store_true", help=help)
+
+
+def add_progress_flag(parser: argparse.ArgumentParser) -> None:
+    """``--no-progress``: the command draws no progress bar (:func:`progress_bar`) on stderr."""
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+PROGRESS_DELAY_S = 0.5
+"""A bar is first drawn at a step after this long: a command that stops on bad input at once
+leaves its one error line alone on stderr."""
+
+
+def progress_bar(args: argparse.Namespace, total: int | None, desc: str, unit: str = "it", initial: int = 0):
+    """A tqdm bar over ``total`` steps on stderr (stdout keeps the ``--json`` object alone),
+    drawn from the first step after :data:`PROGRESS_DELAY_S` on (so call ``set_postfix_str``
+    with ``refresh=False`` before that); a no-op bar under ``--no-progress``
+    (:func:`add_progress_flag`) or with ``TQDM_DISABLE=1`` in the environment. Close it (or use
+    it as a context manager) when done; closing clears it."""
+    from tqdm import tqdm
+
+    off = {"disable": True} if args.no_progress else {}  # unset otherwise: tqdm reads TQDM_DISABLE then
+    return tqdm(total=total, initial=initial, desc=desc, unit=unit, file=sys.stderr, leave=False,
+                dynamic_ncols=True, delay=PROGRESS_DELAY_S, **off)
 
 
 def add_backend_options(parser: argparse.ArgumentParser, tasks: str = "trials") -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from grasping.cli.common import add_backend_options, add_json_flag
+from grasping.cli.common import add_backend_options, add_json_flag, add_progress_flag
 
 
 def register(top, groups) -> None:
@@ -16,7 +16,7 @@ def register(top, groups) -> None:
     gen.add_argument("--out", required=True, help="output folder (empty, new, or this job's for --resume)")
     add_backend_options(gen, "items")
     gen.add_argument("--resume", action="store_true", help="continue an interrupted job in --out")
-    gen.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_flag(gen)
     add_json_flag(gen)
     gen.set_defaults(func=_generate)
 

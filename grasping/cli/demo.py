@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from grasping.cli.common import add_json_flag
+from grasping.cli.common import add_json_flag, add_progress_flag
 
 
 def register(top, groups) -> None:
@@ -18,19 +18,24 @@ def register(top, groups) -> None:
     parser.add_argument("--liquid-rate", type=float, default=0.02,
                         help="liquid poured into the impedance-held bottle, kg/s (default 0.02, up to 0.2 kg)")
     add_json_flag(parser, help="print one JSON object instead of the table")
+    add_progress_flag(parser)
     parser.set_defaults(func=_demo)
 
 
 def _demo(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
-    from grasping.cli.common import emit_json
+    from grasping.cli.common import emit_json, progress_bar
     from grasping.demo import run_demo, without_traces
 
     if not 0.005 <= args.liquid_rate <= 1.0:
         raise InputError(f"--liquid-rate: expected a rate in [0.005, 1] kg/s, got {args.liquid_rate}")
     parts = tuple(p for p in args.parts.split(",") if p)
-    result = run_demo(args.out, seed=args.seed, parts=parts, liquid_rate_kgps=args.liquid_rate,
-                      log=lambda m: print(m, file=sys.stderr, flush=True))
+    with progress_bar(args, 2 + len(parts), "demo", "step") as bar:  # logs: the scene, perception, each part
+        def log(message: str) -> None:
+            bar.write(message, file=sys.stderr)
+            bar.update(1)
+
+        result = run_demo(args.out, seed=args.seed, parts=parts, liquid_rate_kgps=args.liquid_rate, log=log)
     if args.json:
         emit_json(without_traces(result))
     else:

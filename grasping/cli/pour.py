@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from graspchain.paths import TRAINED_DIR
-from grasping.cli.common import add_backend_options, add_json_flag, log_lock
+from grasping.cli.common import add_backend_options, add_json_flag, add_progress_flag, log_lock
 
 DEFAULT_MODEL = str(TRAINED_DIR / "global-bo.npz")
 RUNS = Path("runs/pour")
@@ -23,6 +23,7 @@ def _bo_log(bottle: str, seed: int) -> str:
 def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--seed", type=int, default=0, help="job seed (default 0)")
     add_json_flag(p)
+    add_progress_flag(p)
     if workers:
         add_backend_options(p, "trials")
 
@@ -51,6 +52,7 @@ def register(top, groups) -> None:
     ch = groups["train"].add_parser("choices", help="precompute a global model's choice per perceived radius step")
     ch.add_argument("--model", default=DEFAULT_MODEL, help="global model (default trained/global-bo.npz)")
     add_json_flag(ch)
+    add_progress_flag(ch)
     ch.set_defaults(func=_train_choices)
 
     ft = groups["train"].add_parser("finetune", help="fine-tune the global model on one bottle (transfer learning)")
@@ -103,7 +105,7 @@ def _train_bo(args) -> int:
     log = args.log or _bo_log(args.bottle, args.seed)
     with log_lock(log):
         rep = train_bo(args.bottle, log, seed=args.seed, resume=args.resume, acquisition=args.acquisition,
-                       initial_design=args.initial_design)
+                       initial_design=args.initial_design, progress=not args.no_progress)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful trials, first at "
                             f"{rep['first_success_trial']}; predicted optimum {rep['predicted_optimum']} "
                             f"(P {rep['predicted_penalty']:.0f}); log {rep['log']}")
@@ -120,14 +122,14 @@ def _train_global(args) -> int:
     if not args.no_choices:
         from grasping.pour.jobs import build_choices
 
-        rep["choices"] = build_choices(rep["model"])
+        rep["choices"] = build_choices(rep["model"], progress=not args.no_progress)
     return _emit(args, rep, f"global model on {rep['samples']} samples of {', '.join(rep['bottles'])}: {rep['model']}")
 
 
 def _train_choices(args) -> int:
     from grasping.pour.jobs import build_choices
 
-    rep = build_choices(args.model)
+    rep = build_choices(args.model, progress=not args.no_progress)
     return _emit(args, rep, f"{rep['radii']} choices for radii {rep['radius_range_m'][0]:.4f}-"
                             f"{rep['radius_range_m'][1]:.4f} m in {rep['seconds']} s: {rep['table']}")
 
@@ -140,7 +142,8 @@ def _finetune(args) -> int:
         raise InputError(f"--trials: expected a positive integer, got {args.trials}")
     log = args.log or str(RUNS / f"finetune-{args.bottle}-s{args.seed}.jsonl")
     with log_lock(log):
-        rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume)
+        rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume,
+                       progress=not args.no_progress)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful; theta before "
                             f"{rep['before']['theta']}, after {rep['predicted_optimum']}; log {rep['log']}")
 
@@ -155,7 +158,7 @@ def _eval_bottle(args) -> int:
     model = args.model if (args.model is not None or args.theta is not None) else DEFAULT_MODEL
     policy = resolve_policy(model, args.theta)
     rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers,
-                   backend=args.backend, address=args.address)
+                   backend=args.backend, address=args.address, progress=not args.no_progress)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful "
                             f"({100 * rep['success_rate']:.0f} %), failures {rep['failures']}")
 
@@ -167,5 +170,5 @@ def _eval_grid(args) -> int:
     log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
     with log_lock(log):
         rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
-                          backend=args.backend, address=args.address)
+                          backend=args.backend, address=args.address, progress=not args.no_progress)
     return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")

@@ -4,10 +4,9 @@ controller of seed 000 (see :mod:`grasping.reactive.tuning`)."""
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from grasping.cli.common import add_backend_options, add_json_flag, emit_json, log_lock
+from grasping.cli.common import add_backend_options, add_json_flag, add_progress_flag, emit_json, log_lock, progress_bar
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 
@@ -21,6 +20,7 @@ def register(top, groups) -> None:
     tr.add_argument("--out", default=None, help="gains file to write (default trained/reactive-OBJECT.npz)")
     tr.add_argument("--resume", action="store_true", help="continue the training log")
     add_json_flag(tr)
+    add_progress_flag(tr)
     tr.set_defaults(func=_train)
 
     ev = groups["eval"].add_parser("controller", help="seeded trials of a gain set (or of the fixed-force grasp)")
@@ -35,13 +35,8 @@ def register(top, groups) -> None:
     ev.add_argument("--seed", type=int, default=0, help="selects the block of trial seeds")
     add_backend_options(ev, "trials")
     add_json_flag(ev)
+    add_progress_flag(ev)
     ev.set_defaults(func=_eval)
-
-
-def _progress(total: int, desc: str):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, file=sys.stderr, unit="trial", leave=False, dynamic_ncols=True)
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -61,8 +56,7 @@ def _train(args: argparse.Namespace) -> int:
                 done = len(read_training(log)["J"])
             except InputError:  # no iteration yet, or not this training: train() says which
                 done = 0
-        bar = _progress(args.iterations, f"train {args.object}")
-        bar.update(min(done, args.iterations))
+        bar = progress_bar(args, args.iterations, f"train {args.object}", "trial", min(done, args.iterations))
         summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume,
                         on_iteration=lambda r: (bar.update(1), bar.set_postfix(J=f"{r['J']:.1f}", out=r["outcome"])))
         bar.close()
@@ -106,7 +100,7 @@ def _eval(args: argparse.Namespace) -> int:
             gains = load_gains(args.gains)
     elif not 0 < args.fixed_force <= 40:
         raise InputError(f"--fixed-force: expected a force in (0, 40] N, got {args.fixed_force}")
-    bar = _progress(args.trials, f"eval {args.object} {args.route}")
+    bar = progress_bar(args, args.trials, f"eval {args.object} {args.route}", "trial")
     res = evaluate(args.object, args.route, trials=args.trials, gains=gains, fixed_force_n=args.fixed_force,
                    seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),
                    workers=args.workers, backend=args.backend, address=args.address)

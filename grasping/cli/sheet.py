@@ -18,7 +18,7 @@ SET_DOWN_HELP = ("no set-down on the table after a rotation that misses 90 degre
 
 
 def register(top, groups) -> None:
-    from grasping.cli.common import add_json_flag
+    from grasping.cli.common import add_json_flag, add_progress_flag
 
     p = groups["train"].add_parser("keystate", help="train the sheet models (AE, GRNNs, key-state generator)")
     p.add_argument("--data", required=True, help="output folder of 'dataset generate datasets/sheet-demos.toml'")
@@ -27,6 +27,7 @@ def register(top, groups) -> None:
     p.add_argument("--ae-max-images", type=int, default=1200, help="autoencoder training images (default 1200)")
     p.add_argument("--seed", type=int, default=0)
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=_train)
 
     p = groups["eval"].add_parser("sheet", help="initial grasp + stand-up (+ rotation) with learned models")
@@ -38,6 +39,7 @@ def register(top, groups) -> None:
     p.add_argument("--baseline", action="store_true", help="stand up with the every-frame baseline instead")
     p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=_eval_sheet)
 
     p = groups["eval"].add_parser("rotation", help="safe-BO rotation (Algorithm 1) of the pocket box or a sheet")
@@ -48,6 +50,7 @@ def register(top, groups) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-set-down", action="store_true", help=SET_DOWN_HELP)
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=_eval_rotation)
 
 
@@ -62,7 +65,7 @@ def _train(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from graspchain.errors import InputError
-    from grasping.cli.common import emit_json
+    from grasping.cli.common import emit_json, progress_bar
 
     _positive(args.ae_epochs, "--ae-epochs")
     _positive(args.ae_max_images, "--ae-max-images")
@@ -72,8 +75,14 @@ def _train(args: argparse.Namespace) -> int:
                          "datasets/sheet-demos.toml')", source=str(data))
     from grasping.sheet.models import TrainSettings, train
 
-    models = train(args.data, TrainSettings(ae_epochs=args.ae_epochs, ae_max_images=args.ae_max_images, seed=args.seed),
-                   progress=lambda msg: print(f"train keystate: {msg}", file=sys.stderr))
+    with progress_bar(args, None, "train keystate", "step") as bar:
+        def step(done: int, total: int, stage: str) -> None:  # every autoencoder epoch, then each generator
+            bar.total = total
+            bar.set_postfix_str(stage, refresh=done > 0)  # a new stage shows at once, the first with the bar
+            bar.update(done - bar.n)
+
+        models = train(args.data, TrainSettings(ae_epochs=args.ae_epochs, ae_max_images=args.ae_max_images,
+                                                seed=args.seed), progress=step)
     folder = models.save(args.out)
     figures = {**models.info, "out": str(folder)}
     if args.json:
@@ -86,7 +95,7 @@ def _train(args: argparse.Namespace) -> int:
 
 def _eval_sheet(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
-    from grasping.cli.common import emit_json
+    from grasping.cli.common import emit_json, progress_bar
     from sim.objects import get as get_object
     from sim.objects.primitives import PocketBoxSpec, SheetSpec
 
@@ -100,21 +109,23 @@ def _eval_sheet(args: argparse.Namespace) -> int:
     settings = safe_bo_settings(args.no_set_down)
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
-    for k in range(args.trials):
-        seed = args.seed * 1000 + k
-        r = episode(args.object, models, seed, baseline=args.baseline)
-        row = to_json(r)
-        ok = r.success
-        if not args.no_rotation and r.success:
-            run = optimise_rotation(spec, seed=seed, settings=settings)
-            row["rotation"] = rotation_json(run)
-            ok = ok and run.success and run.falls == 0
-        row["combined_success"] = bool(ok) if not args.no_rotation else None
-        combined += bool(ok)
-        results.append(r)
-        rows.append(row)
-        print(f"trial {k}: stand-up {'ok' if r.success else 'failed'}"
-              + ("" if args.no_rotation else f", combined {'ok' if ok else 'failed'}"), file=sys.stderr)
+    with progress_bar(args, args.trials, f"eval sheet {args.object}", "trial") as bar:
+        for k in range(args.trials):
+            seed = args.seed * 1000 + k
+            r = episode(args.object, models, seed, baseline=args.baseline)
+            row = to_json(r)
+            ok = r.success
+            if not args.no_rotation and r.success:
+                run = optimise_rotation(spec, seed=seed, settings=settings)
+                row["rotation"] = rotation_json(run)
+                ok = ok and run.success and run.falls == 0
+            row["combined_success"] = bool(ok) if not args.no_rotation else None
+            combined += bool(ok)
+            results.append(r)
+            rows.append(row)
+            bar.write(f"trial {k}: stand-up {'ok' if r.success else 'failed'}"
+                      + ("" if args.no_rotation else f", combined {'ok' if ok else 'failed'}"), file=sys.stderr)
+            bar.update(1)
     figures = {"object": args.object, "stand_up": summary(results), "trials": rows,
                "controller": "every-frame baseline" if args.baseline else "key-state generator"}
     if not args.no_rotation:
@@ -131,7 +142,7 @@ def _eval_sheet(args: argparse.Namespace) -> int:
 
 def _eval_rotation(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
-    from grasping.cli.common import emit_json
+    from grasping.cli.common import emit_json, progress_bar
     from sim.objects import get as get_object
     from sim.objects.primitives import PocketBoxSpec, SheetSpec
 
@@ -147,7 +158,11 @@ def _eval_rotation(args: argparse.Namespace) -> int:
     from grasping.sheet.rotation import optimise_rotation, rotation_json, safe_bo_settings
 
     settings = safe_bo_settings(args.no_set_down, max_trials=args.max_trials)
-    runs = [optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings) for k in range(args.runs)]
+    runs = []
+    with progress_bar(args, args.runs, f"rotation {args.object}", "run") as bar:
+        for k in range(args.runs):
+            runs.append(optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings))
+            bar.update(1)
     figures = {"object": args.object, "pocket": args.pocket if isinstance(spec, PocketBoxSpec) else None,
                "runs": [rotation_json(r) for r in runs], "successes": sum(r.success for r in runs),
                "falls": sum(r.falls for r in runs), "trials": [len(r.trials) for r in runs]}

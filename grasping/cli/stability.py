@@ -12,9 +12,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
-from grasping.cli.common import add_backend_options
+from grasping.cli.common import add_backend_options, add_progress_flag, progress_bar
 
 
 def register(top, groups) -> None:
@@ -42,6 +41,7 @@ def register(top, groups) -> None:
     train.add_argument("--no-tactile-residual", action="store_true",
                        help="leave the tactile PCA's residual out of the features (the seed's 14 numbers)")
     add_json_flag(train)
+    add_progress_flag(train)
     train.set_defaults(func=_train)
 
     ev = groups["eval"].add_parser("stability", help="TPR/FPR and ROC of the stability estimator")
@@ -51,6 +51,7 @@ def register(top, groups) -> None:
     ev.add_argument("--plots", default=None, help="folder for the ROC and density PNGs")
     ev.add_argument("--split-seed", type=int, default=None, help="held-out weight seed (default: the model's)")
     add_json_flag(ev)
+    add_progress_flag(ev)
     ev.set_defaults(func=_eval)
 
     ad = groups["eval"].add_parser("adaptation", help="supported weight with and without grasp adaptation")
@@ -62,7 +63,7 @@ def register(top, groups) -> None:
     ad.add_argument("--controller", default="seed", choices=("seed", "stiffen-first", "stiffness-only"),
                     help="how an unstable grasp is corrected (default seed: impedance when some f_i < 2, else "
                          "local exploration; see docs/stability.md)")
-    ad.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_flag(ad)
     add_backend_options(ad, "runs")
     add_json_flag(ad)
     ad.set_defaults(func=_adaptation)
@@ -123,8 +124,6 @@ def _eval(args: argparse.Namespace) -> int:
 
 
 def _adaptation(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from graspchain.errors import InputError
     from grasping.cli.common import emit_json
     from grasping.stability.adaptation import PRESETS
@@ -141,13 +140,10 @@ def _adaptation(args: argparse.Namespace) -> int:
                          f"got {args.object!r}")
     StabilityPipeline.load(args.model)  # a missing or corrupt model: one line, exit 2, before any physics
     config = WeightTestConfig(rate_kgps=args.rate_gps / 1000.0, seed=args.seed)
-    bar = tqdm(total=args.runs, desc=f"adaptation {args.object}", disable=args.no_progress, file=sys.stderr)
-    try:
+    with progress_bar(args, args.runs, f"adaptation {args.object}", "run") as bar:
         runs = paired_runs(args.object, args.runs, args.model, config, variants={"with": PRESETS[args.controller]},
                            workers=args.workers, backend=args.backend, address=args.address,
                            on_run=lambda r: bar.update(1))
-    finally:
-        bar.close()
     figures = summarise(args.object, runs)
     figures["controller"] = args.controller
     if args.json:

@@ -120,10 +120,11 @@ def _summary(trials: Sequence[dict]) -> dict:
             "best_penalty": float(min(pen)) if pen else None, "stages": stages, "failures": failures}
 
 
-def _progress(total: int, desc: str, done: int = 0):
+def _progress(total: int, desc: str, done: int = 0, enabled: bool = True):
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=done, desc=desc, unit="trial", leave=False, dynamic_ncols=True)
+    off = {} if enabled else {"disable": True}  # unset when enabled, so that TQDM_DISABLE=1 still turns it off
+    return tqdm(total=total, initial=done, desc=desc, unit="trial", leave=False, dynamic_ncols=True, **off)
 
 
 # -- individual models ---------------------------------------------------------------------------
@@ -139,10 +140,10 @@ def _objective(bottle: str, seed: int, opt: BayesianOptimizer, config: EpisodeCo
 
 
 def _run_bo(opt: BayesianOptimizer, log: TrialLog, records: list[dict], job: dict, bottle: str, seed: int,
-            n_stage1: int, n_stage2: int, config: EpisodeConfig, desc: str) -> BayesianOptimizer:
+            n_stage1: int, n_stage2: int, config: EpisodeConfig, desc: str, progress: bool) -> BayesianOptimizer:
     history = [(r["x"], r["y"]) for r in records if r.get("event") == "trial"]
     total = opt.n_initial + n_stage1 + n_stage2
-    bar = _progress(total, desc, len(history))
+    bar = _progress(total, desc, len(history), progress)
     last: dict = {}
 
     def callback(rec: dict) -> None:
@@ -166,18 +167,18 @@ def _run_bo(opt: BayesianOptimizer, log: TrialLog, records: list[dict], job: dic
 
 def train_bo(bottle: str, log_path, *, seed: int = 0, resume: bool = False, n_initial: int = 5,
              n_stage1: int = 50, n_stage2: int = 25, acquisition: str = "ei", initial_design: str = "maximin",
-             config: EpisodeConfig = EpisodeConfig()) -> dict:
+             config: EpisodeConfig = EpisodeConfig(), progress: bool = True) -> dict:
     """One individual model on ``bottle`` (the seed's 5 + 50 + shrink + 25 protocol). The 5
     initial points are a space-filling design (``initial_design="maximin"``: the domain centre
     and a maximin Latin hypercube, :func:`learning.bo.maximin_design`) or, as in the seed,
-    uniform random draws (``"random"``)."""
+    uniform random draws (``"random"``). ``progress``: a trial bar on stderr."""
     squeezable(bottle)
     job = {"kind": "bo", "bottle": bottle, "seed": int(seed), "schedule": [n_initial, n_stage1, n_stage2],
            "acquisition": acquisition, "initial_design": initial_design}
     log, records = _open_log(log_path, job, resume)
     opt = BayesianOptimizer(hey5_domain(), acquisition=acquisition, n_initial=n_initial, random_state=int(seed),
                             initial_design=initial_design)
-    _run_bo(opt, log, records, job, bottle, seed, n_stage1, n_stage2, config, f"bo {bottle}")
+    _run_bo(opt, log, records, job, bottle, seed, n_stage1, n_stage2, config, f"bo {bottle}", progress)
     return _run_report(log, opt)
 
 
@@ -267,7 +268,7 @@ def perceived_radius(bottle: str, seed: int, config: EpisodeConfig = EpisodeConf
 
 
 def finetune(bottle: str, model_path, log_path, *, trials: int = 20, seed: int = 0, resume: bool = False,
-             config: EpisodeConfig = EpisodeConfig()) -> dict:
+             config: EpisodeConfig = EpisodeConfig(), progress: bool = True) -> dict:
     """Transfer learning: the global model at the bottle's perceived radius as prior mean, then
     ``trials`` BO iterations (the first asks the prior's minimum)."""
     model = GlobalModel.load(model_path)
@@ -278,7 +279,7 @@ def finetune(bottle: str, model_path, log_path, *, trials: int = 20, seed: int =
     prior = model.prior_for(job["radius_m"])
     opt = BayesianOptimizer(hey5_domain(), prior_mean=prior, random_state=int(seed))
     before = model.best_for(job["radius_m"], kappa=ROBUST_KAPPA)
-    _run_bo(opt, log, records, job, bottle, seed, int(trials), 0, config, f"finetune {bottle}")
+    _run_bo(opt, log, records, job, bottle, seed, int(trials), 0, config, f"finetune {bottle}", progress)
     report = _run_report(log, opt)
     report["before"] = {"theta": before[0].tolist(), "predicted_penalty": before[1]}
     report["radius_m"] = job["radius_m"]
@@ -310,12 +311,13 @@ def resolve_policy(model: str | None, theta: Sequence[float] | None) -> dict:
 
 
 def evaluate(bottle: str, policy: dict, *, seed: int = 0, repetitions: int = 5, workers: int = 1,
-             config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
+             config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None,
+             progress: bool = True) -> dict:
     """The seed's validation of ``policy`` (see :func:`resolve_policy`) on ``bottle``."""
     squeezable(bottle)
     kwargs = {"theta": tuple(policy["theta"])} if "theta" in policy else {"model": policy["model"]}
     eps = validation_episodes(bottle, seed=seed, repetitions=repetitions, **kwargs)
-    bar = _progress(len(eps), f"eval {bottle}")
+    bar = _progress(len(eps), f"eval {bottle}", enabled=progress)
     try:
         recs = run_episodes(eps, workers, config, progress=lambda r: bar.update(1), backend=backend, address=address)
     finally:
@@ -342,7 +344,8 @@ def grid_domain() -> DiscreteDomain:
 
 
 def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, workers: int = 1,
-                config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None) -> dict:
+                config: EpisodeConfig = EpisodeConfig(), backend: str = "local", address: str | None = None,
+                progress: bool = True) -> dict:
     """The 375-sample grid baseline in C order (bottom-left corner first, as the seed's Fig. 3d)."""
     squeezable(bottle)
     domain = grid_domain()
@@ -354,7 +357,7 @@ def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, w
     todo = [i for i in range(domain.size) if i not in done]
     eps = [Episode(bottle, (0.0, 0.0), seed=seed * 10000 + i, theta=tuple(domain.point(i).tolist()),
                    tags={"trial": i}) for i in todo]
-    bar = _progress(domain.size, f"grid {bottle}", len(done))
+    bar = _progress(domain.size, f"grid {bottle}", len(done), progress)
 
     def progress(rec: dict) -> None:
         log.append({"event": "trial", "trial": rec["trial"], "x": rec["theta"], "y": rec["penalty"], "episode": rec})
@@ -369,7 +372,7 @@ def grid_search(bottle: str, log_path, *, seed: int = 0, resume: bool = False, w
     return {"log": str(log.path), **_summary(trials), "successful_thetas": successes}
 
 
-def build_choices(model_path: str) -> dict:
+def build_choices(model_path: str, progress: bool = True) -> dict:
     """The policy's choice table for the global model at ``model_path``
     (:func:`grasping.pour.choices.build` with the policy's kappa and radius step); a missing or
     corrupt model raises :class:`~graspchain.errors.ModelFileError` before any work."""
@@ -377,4 +380,4 @@ def build_choices(model_path: str) -> dict:
     from grasping.pour.policy import RADIUS_QUANTUM_M
 
     GlobalModel.load(model_path)
-    return build(model_path, ROBUST_KAPPA, RADIUS_QUANTUM_M)
+    return build(model_path, ROBUST_KAPPA, RADIUS_QUANTUM_M, progress)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -133,8 +134,14 @@ def _refit_epsilon(cls, ifee, demos, base_eps: float, seed: int, fee_epochs: int
     return model, eps, mse
 
 
-def train(demo_folder: str | Path, settings: TrainSettings = TrainSettings(), progress=None) -> SheetModels:
-    """Train every model from a demonstrations folder (successful demonstrations only)."""
+def train(demo_folder: str | Path, settings: TrainSettings = TrainSettings(),
+          progress: Callable[[int, int, str], None] | None = None) -> SheetModels:
+    """Train every model from a demonstrations folder (successful demonstrations only).
+
+    ``progress(done, total, stage)`` is called before the first step and after every step
+    (``stage`` names the step under way, ``"done"`` at the end): each autoencoder epoch, then
+    the key-state generator's and the every-frame baseline's fits (each with its GRNN width
+    chosen by cross-validation); ``total = settings.ae_epochs + 2``."""
     t0 = time.perf_counter()
     records = read_demos(demo_folder)
     good = [r for r in records if r.meta.get("success")]
@@ -145,20 +152,22 @@ def train(demo_folder: str | Path, settings: TrainSettings = TrainSettings(), pr
     pool = [r.initial_image for r in good] + [f for d in demos for f in d.frames]
     pick = rng.choice(len(pool), size=min(settings.ae_max_images, len(pool)), replace=False)
     images = np.stack([pool[i] for i in sorted(pick)] + [r.initial_image for r in good])
-    if progress:
-        progress(f"autoencoder on {len(images)} images")
-    ifee = ConvAutoencoder(epochs=settings.ae_epochs, random_state=settings.seed).fit(images)
+    total = settings.ae_epochs + 2
+    step = progress or (lambda done, total, stage: None)
+    stage = f"autoencoder on {len(images)} images"
+    step(0, total, stage)
+    ifee = ConvAutoencoder(epochs=settings.ae_epochs, random_state=settings.seed).fit(
+        images, on_epoch=lambda epoch, loss: step(epoch, total, stage))
     codes = ifee.encode(np.stack([r.initial_image for r in good]))
     d_close = np.array([r.d_close_m for r in good])
     eps0, mse0 = select_epsilon(codes, d_close, EPSILON_GRID, n_folds=min(5, len(good)), random_state=settings.seed)
     grnn = GRNN(eps0).fit(codes, d_close)
-    if progress:
-        progress("key-state generator")
+    step(settings.ae_epochs, total, "key-state generator")
     generator, eps1, _ = _refit_epsilon(KeyStateMotionGenerator, ifee, demos, 0.3, settings.seed, settings.fee_epochs)
-    if progress:
-        progress("every-frame baseline")
+    step(settings.ae_epochs + 1, total, "every-frame baseline")
     baseline, eps2, _ = _refit_epsilon(EveryFrameMotionGenerator, ifee, demos, 0.3, settings.seed,
                                        settings.fee_epochs)
+    step(total, total, "done")
     frames_total = int(sum(d.frames.shape[0] for d in demos))
     keys = int(sum(len(d.key_states) for d in demos))
     info = {"demonstrations": len(records), "successful": len(good), "stand_up_demos": len(demos),
