@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from graspchain import __version__
@@ -79,6 +80,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("graspchain: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout closed early (``graspchain objects list | head``): no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit flush must not fail again
+        return 141  # 128 + SIGPIPE, as a shell reports a pipe's writer
     return int(code or 0)
 
 

@@ -57,3 +57,13 @@ def test_demo_writes_rgbd(tmp_path):
     assert depth.dtype.name == "uint16" and rgb.shape == (480, 640, 3) and depth.shape == (480, 640)
     assert result["truth"]["bottle"]["name"] == "bottle-d" and result["achieved"] == {}
     assert {o["class"] for o in result["infer"]["objects"]} == {"bottle", "sheet"}
+
+
+def test_a_closed_pipe_ends_quietly():
+    import subprocess
+
+    proc = subprocess.Popen([sys.executable, "-m", "grasping.cli.main", "objects", "list"], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader is gone before the command writes (like `| head -0`)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141 and "Traceback" not in err
