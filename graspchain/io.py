@@ -57,9 +57,12 @@ def fsync_dir(folder: str | os.PathLike) -> None:
         os.close(fd)
 
 
-def atomic_write_files(outputs: Mapping[str | os.PathLike, bytes]) -> list[Path]:
+def atomic_write_files(outputs: Mapping[str | os.PathLike, bytes], *, sync: bool = True) -> list[Path]:
     """Write every ``path -> bytes`` of ``outputs``, all or none: each goes to a temp file in its
-    folder (fsynced) first, and only when all are staged are they renamed into place.
+    folder (fsynced) first, and only when all are staged are they renamed into place (and the
+    folder fsynced). ``sync=False`` skips both fsyncs, for derived files a reader checks itself
+    (after a power cut such a file may be empty or missing; a crash of the process still never
+    leaves a partial file visible).
 
     Raises :class:`OutputError` naming the path as given (never the temp file).
     """
@@ -78,14 +81,16 @@ def atomic_write_files(outputs: Mapping[str | os.PathLike, bytes]) -> list[Path]
                 with os.fdopen(fd, "wb") as fh:
                     os.fchmod(fh.fileno(), mode)
                     fh.write(data)
-                    fh.flush()
-                    os.fsync(fh.fileno())
+                    if sync:
+                        fh.flush()
+                        os.fsync(fh.fileno())
             except OSError as exc:
                 raise OutputError(f"cannot write output ({exc.strerror})", source=str(given)) from None
         for given, tmp, real in staged:
             try:
                 os.replace(tmp, real)
-                fsync_dir(real.parent)
+                if sync:
+                    fsync_dir(real.parent)
             except OSError as exc:
                 raise OutputError(f"cannot write output ({exc.strerror})", source=str(given)) from None
     finally:
@@ -95,13 +100,13 @@ def atomic_write_files(outputs: Mapping[str | os.PathLike, bytes]) -> list[Path]
     return [real for _, _, real in staged]
 
 
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+def atomic_write_bytes(path: str | os.PathLike, data: bytes, *, sync: bool = True) -> Path:
     """Write ``data`` to ``path`` atomically (see :func:`atomic_write_files`)."""
-    return atomic_write_files({path: data})[0]
+    return atomic_write_files({path: data}, sync=sync)[0]
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    return atomic_write_bytes(path, text.encode("utf-8"))
+def atomic_write_text(path: str | os.PathLike, text: str, *, sync: bool = True) -> Path:
+    return atomic_write_bytes(path, text.encode("utf-8"), sync=sync)
 
 
 def dumps_json(obj: Any) -> str:

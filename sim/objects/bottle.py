@@ -169,19 +169,14 @@ class BottleSpec(ObjectSpec):
         r[0] = r[-1] = 0.0
         z = np.concatenate([[0.0], z[1:-1], [self.height_m]])
         ang = np.linspace(0, 2 * np.pi, sections + 1)
-        verts, uvs = [], []
-        for zi, ri in zip(z, r):
-            for a in ang:
-                verts.append([ri * np.cos(a), ri * np.sin(a), zi])
-                uvs.append([a / (2 * np.pi), zi / self.height_m])
-        verts = np.asarray(verts)
         cols = sections + 1
-        idx = []
-        for i in range(rows - 1):
-            for j in range(sections):
-                a, b = i * cols + j, i * cols + j + 1
-                c, d = a + cols, b + cols
-                idx += [a, b, d, a, d, c]
+        rr, aa = np.meshgrid(r, ang, indexing="ij")  # (rows, cols): one ring of vertices per row
+        zz = np.broadcast_to(z[:, None], rr.shape)
+        verts = np.stack([rr * np.cos(aa), rr * np.sin(aa), zz], axis=-1).reshape(-1, 3)
+        uvs = np.stack([aa / (2 * np.pi), zz / self.height_m], axis=-1).reshape(-1, 2)
+        a = (np.arange(rows - 1)[:, None] * cols + np.arange(sections)).ravel()  # quad corners
+        b, c = a + 1, a + cols
+        idx = np.stack([a, b, c + 1, a, c + 1, c], axis=1).ravel()
         normals = verts.copy()
         normals[:, 2] = 0.0
         slope = np.repeat(np.gradient(r, z), cols)  # dr/dz per row
@@ -190,7 +185,7 @@ class BottleSpec(ObjectSpec):
         normals = np.where(norm > 1e-9, normals / np.maximum(norm, 1e-12), [[0, 0, 1]])
         normals[:cols] = [0, 0, -1]
         normals[-cols:] = [0, 0, 1]
-        return verts, np.asarray(idx, dtype=int), normals, np.asarray(uvs)
+        return verts, idx, normals, uvs
 
     def inner_radius_at(self, z) -> np.ndarray:
         return np.clip(self.radius_at(z) - self.wall_thickness_m, 0, None)

@@ -7,11 +7,17 @@ pybullet turns each ``o`` group of an OBJ file given to ``createCollisionShape(G
 one convex hull of a compound shape; that is how a waisted bottle keeps its waist. The cache
 folder is ``$GRASPCHAIN_CACHE/meshes`` (default ``~/.cache/graspchain/meshes``); files are named
 by the sha256 of their text and written atomically, so concurrent workers never see a partial
-file.
+file. They are not fsynced (a procedural bottle of a dataset scene is a new 1 MB file, and two
+fsyncs cost more than making it): instead every use compares the file with the text it should
+hold and rewrites it when it differs, so a file a power cut left empty or short is repaired.
+
+Texts are formatted one block at a time (one ``%`` pass per block of lines, the same text as
+value by value); the face lines, which every bottle shares, are formatted once per process.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import tempfile
@@ -21,7 +27,7 @@ from typing import Sequence
 import numpy as np
 import trimesh
 
-from graspchain.io import atomic_write_text
+from graspchain.io import atomic_write_bytes
 
 
 def cache_dir() -> Path:
@@ -39,23 +45,49 @@ def cache_dir() -> Path:
     return path
 
 
+def _rows(fmt: str, values: np.ndarray) -> str:
+    """``fmt`` (a ``%`` format ending in a newline) applied to every row of ``values``: one
+    C-level formatting pass, the same text as formatting row by row."""
+    values = np.asarray(values)
+    return (fmt * len(values)) % tuple(values.ravel().tolist())
+
+
+def _cached(kind: str, text: str) -> str:
+    """Path of ``text`` in the cache as ``{kind}-{sha256 prefix}.obj``; written when the file is
+    missing or does not hold exactly ``text``."""
+    data = text.encode()
+    path = cache_dir() / f"{kind}-{hashlib.sha256(data).hexdigest()[:24]}.obj"
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(len(data) + 1) == data:
+                return str(path)
+    except OSError:
+        pass
+    atomic_write_bytes(path, data, sync=False)
+    return str(path)
+
+
+@functools.lru_cache(maxsize=8)
+def _faces(indices: bytes, style: str) -> str:
+    """The ``f`` lines of a visual OBJ (``style`` is the ``%d`` group of one corner, e.g.
+    ``%d/%d/%d``) for 1-based int64 corner indices; meshes of one family share them (every
+    bottle has the same rows and sections), so they are formatted once."""
+    f = np.frombuffer(indices, dtype=np.int64).reshape(-1, 3)
+    return _rows(f"f {style} {style} {style}\n", np.repeat(f, style.count("%d"), axis=1))
+
+
 def convex_pieces_obj(pieces: Sequence[np.ndarray]) -> str:
     """Write the convex hulls of ``pieces`` (each an ``(n, 3)`` point array, metres, body frame)
     as one OBJ with one ``o`` group per piece; return its path."""
-    lines: list[str] = []
+    parts: list[str] = []
     offset = 1
     for i, pts in enumerate(pieces):
         hull = trimesh.convex.convex_hull(np.asarray(pts, dtype=float))
-        lines.append(f"o piece{i}")
-        lines.extend(f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in hull.vertices)
-        lines.extend(f"f {a + offset} {b + offset} {c + offset}" for a, b, c in hull.faces)
+        parts.append(f"o piece{i}\n")
+        parts.append(_rows("v %.6f %.6f %.6f\n", hull.vertices))
+        parts.append(_rows("f %d %d %d\n", hull.faces + offset))
         offset += len(hull.vertices)
-    text = "\n".join(lines) + "\n"
-    digest = hashlib.sha256(text.encode()).hexdigest()[:24]
-    path = cache_dir() / f"pieces-{digest}.obj"
-    if not path.exists():
-        atomic_write_text(path, text)
-    return str(path)
+    return _cached("pieces", "".join(parts))
 
 
 def visual_obj(vertices: np.ndarray, indices: np.ndarray, normals: np.ndarray | None = None,
@@ -63,24 +95,12 @@ def visual_obj(vertices: np.ndarray, indices: np.ndarray, normals: np.ndarray | 
     """Write a triangle mesh (``vertices`` (n, 3) m, ``indices`` (3m,), optional per-vertex
     ``normals`` (n, 3) and texture ``uvs`` (n, 2)) as an OBJ for ``createVisualShape``; return
     its path."""
-    v = np.asarray(vertices, dtype=float)
-    f = np.asarray(indices, dtype=int).reshape(-1, 3) + 1
-    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in v]
+    parts = [_rows("v %.6f %.6f %.6f\n", np.asarray(vertices, dtype=float))]
     if uvs is not None:
-        lines += [f"vt {a:.5f} {b:.5f}" for a, b in np.asarray(uvs, dtype=float)]
+        parts.append(_rows("vt %.5f %.5f\n", np.asarray(uvs, dtype=float)))
     if normals is not None:
-        lines += [f"vn {a:.5f} {b:.5f} {c:.5f}" for a, b, c in np.asarray(normals, dtype=float)]
-    if uvs is not None and normals is not None:
-        lines += [f"f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}" for a, b, c in f]
-    elif normals is not None:
-        lines += [f"f {a}//{a} {b}//{b} {c}//{c}" for a, b, c in f]
-    elif uvs is not None:
-        lines += [f"f {a}/{a} {b}/{b} {c}/{c}" for a, b, c in f]
-    else:
-        lines += [f"f {a} {b} {c}" for a, b, c in f]
-    text = "\n".join(lines) + "\n"
-    digest = hashlib.sha256(text.encode()).hexdigest()[:24]
-    path = cache_dir() / f"visual-{digest}.obj"
-    if not path.exists():
-        atomic_write_text(path, text)
-    return str(path)
+        parts.append(_rows("vn %.5f %.5f %.5f\n", np.asarray(normals, dtype=float)))
+    style = {(True, True): "%d/%d/%d", (False, True): "%d//%d", (True, False): "%d/%d", (False, False): "%d"}
+    corners = (np.asarray(indices, dtype=np.int64).reshape(-1, 3) + 1).tobytes()
+    parts.append(_faces(corners, style[uvs is not None, normals is not None]))
+    return _cached("visual", "".join(parts))

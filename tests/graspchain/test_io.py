@@ -122,3 +122,15 @@ def test_exclusive_lock_names_the_holder(tmp_path):
     assert not lock.exists()
     with exclusive_lock(lock, tmp_path, "folder"):  # free again
         pass
+
+
+def test_unsynced_writes_are_atomic_and_skip_fsync(tmp_path, monkeypatch):
+    synced = []
+    real_fsync = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: (synced.append(fd), real_fsync(fd)))
+    path = tmp_path / "mesh.obj"
+    atomic_write_bytes(path, b"v 0 0 0\n", sync=False)
+    assert path.read_bytes() == b"v 0 0 0\n" and synced == []
+    assert not [p for p in os.listdir(tmp_path) if p.startswith(TMP_PREFIX)]
+    atomic_write_bytes(path, b"v 1 0 0\n")
+    assert path.read_bytes() == b"v 1 0 0\n" and len(synced) == 2  # the file and its folder
