@@ -14,7 +14,9 @@ holder's pid; the lock file is removed when the job ends.
 Workers (processes, or Ray tasks with ``backend="ray"``) make each item's files in memory;
 this process writes each item into ``OUT/<split>/.tmp-<item>-<pid>/``, fsyncs its files and
 folders, renames it into place and fsyncs the split folder, so after a ``kill -9`` or a power
-cut only whole items are visible. ``--resume`` deletes leftover temporary folders, verifies every
+cut only whole items are visible. The writing runs on one background thread
+(:class:`ItemWriter`), so its fsync waits overlap the making of the next item (with one worker
+that is this process). ``--resume`` deletes leftover temporary folders, verifies every
 finished item against its manifest (:func:`item_ok`: exactly the listed files, no symlinks, each
 with its sha256; any other item is removed and made again, counted as ``repaired``) and makes
 the missing ones. Items depend only on the spec and their index, so the bytes are the same for
@@ -28,6 +30,7 @@ import importlib
 import json
 import os
 import shutil
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -126,6 +129,38 @@ def write_item(split_dir: Path, index: int, files: dict[str, bytes]) -> None:
         fsync_dir(split_dir)
     except OSError as exc:
         raise OutputError(f"cannot write item ({exc.strerror})", source=str(final)) from None
+
+
+class ItemWriter:
+    """:func:`write_item` on one background thread, one item in flight.
+
+    ``put(index, files)`` first waits for the item before it (re-raising its error) and
+    returns how many items that completed (0 or 1); ``wait()`` does the same for the last one.
+    Leaving the ``with`` block waits for the item in flight.
+    """
+
+    def __init__(self, split_dir: Path):
+        self.split_dir = split_dir
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="item-writer")
+        self._pending: Future | None = None
+
+    def put(self, index: int, files: dict[str, bytes]) -> int:
+        done = self.wait()
+        self._pending = self._pool.submit(write_item, self.split_dir, index, files)
+        return done
+
+    def wait(self) -> int:
+        pending, self._pending = self._pending, None
+        if pending is None:
+            return 0
+        pending.result()
+        return 1
+
+    def __enter__(self) -> "ItemWriter":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._pool.shutdown(wait=True)
 
 
 # -- driver side -------------------------------------------------------------------------------
@@ -241,10 +276,11 @@ def run_job(spec, out: str | Path, *, spec_path: str = "job spec", workers: int 
                    disable=not progress)
         try:
             tasks = [(spec, i) for i in pending]
-            for (_, index), files in imap_unordered(make_files, tasks, workers=workers, backend=backend,
-                                                    address=address, init=make_context, init_args=(spec,)):
-                write_item(split_dir, index, files)
-                bar.update(1)
+            with ItemWriter(split_dir) as writer:
+                for (_, index), files in imap_unordered(make_files, tasks, workers=workers, backend=backend,
+                                                        address=address, init=make_context, init_args=(spec,)):
+                    bar.update(writer.put(index, files))
+                bar.update(writer.wait())
         finally:
             bar.close()
         digest = content_hash(split_dir, spec.items)

@@ -180,3 +180,20 @@ def test_items_are_fsynced_before_the_rename(tmp_path, monkeypatch):
     tmp = renamed[0]
     assert {f"{tmp}/rgb/000000.png", f"{tmp}/scene_gt.json", f"{tmp}/item_manifest.json", f"{tmp}/rgb", tmp} <= set(synced)
     assert synced[-1] == str(tmp_path) and item_ok(tmp_path / "000005")
+
+
+def test_item_writer_writes_in_the_background_and_raises_at_the_next_call(tmp_path):
+    from grasping.dataset.runner import ItemWriter
+
+    split = tmp_path / "train"
+    split.mkdir()
+    with ItemWriter(split) as writer:
+        assert writer.put(0, {"a.json": b"{}"}) == 0  # nothing was in flight
+        assert writer.put(1, {"a.json": b"[]"}) == 1 and writer.wait() == 1 and writer.wait() == 0
+    assert item_ok(split / "000000") and (split / "000001" / "a.json").read_bytes() == b"[]"
+    blocked = tmp_path / "blocked"
+    blocked.write_text("a file where the split folder should be")
+    with ItemWriter(blocked) as writer:
+        writer.put(0, {"a.json": b"{}"})
+        with pytest.raises(OutputError, match="cannot write item"):
+            writer.wait()
