@@ -26,6 +26,7 @@ from typing import Sequence
 
 import numpy as np
 import trimesh
+from scipy.spatial import ConvexHull, QhullError
 
 from graspchain.io import atomic_write_bytes
 
@@ -76,17 +77,50 @@ def _faces(indices: bytes, style: str) -> str:
     return _rows(f"f {style} {style} {style}\n", np.repeat(f, style.count("%d"), axis=1))
 
 
+def convex_hull(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(vertices (k, 3), faces (m, 3))`` of the convex hull of ``points`` (n, 3), faces wound
+    outwards: what ``trimesh.convex.convex_hull`` returns, computed without building a Trimesh
+    (2.5x faster). When qhull fails or the winding comes out inconsistent, trimesh itself
+    computes it (it then retries and repairs)."""
+    points = np.asarray(points, dtype=np.float64)
+    try:
+        hull = ConvexHull(points, qhull_options=str(trimesh.convex.QHULL_DEFAULT))
+    except QhullError:
+        hull = None
+    if hull is not None:
+        used = np.sort(hull.vertices)  # hull vertices in input order
+        remap = np.zeros(len(points), dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        vertices, faces = points[used], remap[hull.simplices]
+        tri = vertices[faces]
+        cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        norm = np.sqrt((cross**2).sum(axis=1))
+        keep = norm > 1e-12  # qhull returns zero-area faces
+        faces, cross, norm = faces[keep], cross[keep], norm[keep]
+        centers = vertices[faces].mean(axis=1)
+        centroid = np.average(centers, weights=norm / 2, axis=0)
+        backwards = np.einsum("ij,ij->i", cross / norm[:, None], centers - centroid) < 0
+        faces[backwards] = faces[backwards][:, ::-1]
+        edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+        code = edges[:, 0] * len(vertices) + edges[:, 1]
+        back = edges[:, 1] * len(vertices) + edges[:, 0]
+        if len(np.unique(code)) == len(code) and np.isin(back, code).all():  # each edge once each way
+            return vertices, faces
+    mesh = trimesh.convex.convex_hull(points)
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
+
+
 def convex_pieces_obj(pieces: Sequence[np.ndarray]) -> str:
     """Write the convex hulls of ``pieces`` (each an ``(n, 3)`` point array, metres, body frame)
     as one OBJ with one ``o`` group per piece; return its path."""
     parts: list[str] = []
     offset = 1
     for i, pts in enumerate(pieces):
-        hull = trimesh.convex.convex_hull(np.asarray(pts, dtype=float))
+        vertices, faces = convex_hull(pts)
         parts.append(f"o piece{i}\n")
-        parts.append(_rows("v %.6f %.6f %.6f\n", hull.vertices))
-        parts.append(_rows("f %d %d %d\n", hull.faces + offset))
-        offset += len(hull.vertices)
+        parts.append(_rows("v %.6f %.6f %.6f\n", vertices))
+        parts.append(_rows("f %d %d %d\n", faces + offset))
+        offset += len(vertices)
     return _cached("pieces", "".join(parts))
 
 

@@ -53,3 +53,19 @@ def test_a_damaged_cache_file_is_rewritten():
         with open(path, "w") as fh:
             fh.write(damaged)
         assert visual_obj(v, np.array([0, 1, 2])) == path and open(path).read() == good
+
+
+def test_convex_hull_is_trimesh_s_hull():
+    import trimesh
+
+    from sim.objects.meshcache import convex_hull
+    from sim.objects.registry import PRESETS, random_bottle
+
+    rng = np.random.default_rng(0)
+    clouds = random_bottle(rng).collision_pieces() + PRESETS["bottle-a"].collision_pieces()
+    clouds += [rng.normal(size=(int(rng.integers(4, 40)), 3)) for _ in range(20)]
+    clouds.append(np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float))  # coplanar faces
+    for pts in clouds:
+        ref = trimesh.convex.convex_hull(pts)
+        vertices, faces = convex_hull(pts)
+        assert np.array_equal(vertices, ref.vertices) and np.array_equal(faces, ref.faces)
