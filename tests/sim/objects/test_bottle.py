@@ -51,3 +51,26 @@ def test_validation():
     with pytest.raises(FieldError, match="waist_height_m"):
         BottleSpec(name="x", height_m=0.2, base_radius_m=0.03, waist_radius_m=0.025, waist_height_m=0.18,
                    waist_half_width_m=0.03, shoulder_height_m=0.15, neck_radius_m=0.012, neck_height_m=0.02)
+
+
+def test_a_bottle_without_texture_coordinates_renders_the_same_pixels(world):
+    import pybullet as p
+
+    from sim.camera import Camera, look_at
+    from sim.depth_sensor import PRESETS
+    from sim.objects.meshcache import visual_obj
+
+    spec = get("bottle-a")
+    R, t = look_at([0.0, -0.45, 0.35], [0.0, 0.0, 0.1])
+    camera = Camera(PRESETS["realsense-d435"].intrinsics.scaled(320, 240), R, t)
+    body = spec.build(world.bullet, [0, 0, 0], rgba=(0.3, 0.5, 0.7, 1))
+    built = camera.render(world.bullet)
+    world.bullet.removeBody(body)
+    verts, idx, normals, uvs = spec.visual_mesh()
+    vis = world.bullet.createVisualShape(p.GEOM_MESH, fileName=visual_obj(verts, idx, normals, uvs),
+                                         rgbaColor=[0.3, 0.5, 0.7, 1])
+    mass, com, _ = spec.mass_properties()
+    world.bullet.createMultiBody(mass, -1, vis, basePosition=[0, 0, 0], baseInertialFramePosition=com.tolist())
+    with_uvs = camera.render(world.bullet)
+    assert (built.seg != -1).sum() > 1000  # the bottle is in view
+    assert np.array_equal(built.rgb, with_uvs.rgb) and np.array_equal(built.depth, with_uvs.depth)
