@@ -123,21 +123,28 @@ class BottleSpec(ObjectSpec):
         return float(self.radius_at(np.linspace(0, self.height_m, 801)).max())
 
     def slices(self) -> list[tuple[float, float, float, float]]:
-        """Frustum slices ``(z0, z1, r0, r1)`` within ``slice_tolerance_m`` of the profile."""
+        """Frustum slices ``(z0, z1, r0, r1)`` within ``slice_tolerance_m`` of the profile.
+
+        Greedy on a 0.5 mm grid: from the start ``i`` of a slice, its end grows one sample at a
+        time until the chord to the next sample would leave the profile by more than the
+        tolerance. The chords to 64 candidate ends are checked at once (the same arithmetic
+        per sample, so the same slices as one by one)."""
         z = np.linspace(0, self.height_m, int(self.height_m / 0.0005) + 1)
         r = self.radius_at(z)
         out = []
         i = 0
         n = len(z)
         while i < n - 1:
-            j = i + 1
-            while j + 1 < n:
-                k = j + 1
-                zs = z[i:k + 1]
-                line = r[i] + (r[k] - r[i]) * (zs - z[i]) / (z[k] - z[i])
-                if np.max(np.abs(line - r[i:k + 1])) > self.slice_tolerance_m:
+            j = n - 1  # unless a chord leaves the profile first
+            for first in range(i + 2, n, 64):
+                k = np.arange(first, min(first + 64, n))[:, None]  # candidate ends
+                m = np.arange(i, k[-1, 0] + 1)  # the samples a chord spans
+                line = r[i] + (r[k] - r[i]) * (z[m] - z[i]) / (z[k] - z[i])
+                deviation = np.where(m <= k, np.abs(line - r[m]), 0.0).max(axis=1)
+                bad = np.flatnonzero(deviation > self.slice_tolerance_m)
+                if len(bad):
+                    j = int(k[bad[0], 0]) - 1
                     break
-                j = k
             out.append((float(z[i]), float(z[j]), float(r[i]), float(r[j])))
             i = j
         return out

@@ -74,3 +74,29 @@ def test_a_bottle_without_texture_coordinates_renders_the_same_pixels(world):
     with_uvs = camera.render(world.bullet)
     assert (built.seg != -1).sum() > 1000  # the bottle is in view
     assert np.array_equal(built.rgb, with_uvs.rgb) and np.array_equal(built.depth, with_uvs.depth)
+
+
+def _slices_one_by_one(spec):
+    z = np.linspace(0, spec.height_m, int(spec.height_m / 0.0005) + 1)
+    r = spec.radius_at(z)
+    out, i, n = [], 0, len(z)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n:
+            k = j + 1
+            line = r[i] + (r[k] - r[i]) * (z[i:k + 1] - z[i]) / (z[k] - z[i])
+            if np.max(np.abs(line - r[i:k + 1])) > spec.slice_tolerance_m:
+                break
+            j = k
+        out.append((float(z[i]), float(z[j]), float(r[i]), float(r[j])))
+        i = j
+    return out
+
+
+def test_slices_are_the_one_by_one_greedy_slices():
+    from sim.objects.registry import random_bottle
+
+    specs = [get("bottle-a"), get("bottle-d")] + [random_bottle(np.random.default_rng(i)) for i in range(8)]
+    specs.append(get("bottle-b").replace(slice_tolerance_m=0.00002))  # many short slices
+    for spec in specs:
+        assert spec.slices() == _slices_one_by_one(spec)
