@@ -99,8 +99,9 @@ def reference_scene(b: BulletClient, inputs: dict, out: Path) -> None:
     """Build, settle (1 s at 240 Hz), render and write one scene with pybullet alone."""
     b.resetSimulation()
     b.setGravity(0, 0, -9.81)
-    for half, z, rgba in (([0.6, 0.4, 0.02], -0.02, [0.6, 0.5, 0.4, 1]), ([4.0, 4.0, 0.01], -0.76, [0.35, 0.35, 0.38, 1])):
-        b.createMultiBody(0, b.createCollisionShape(p.GEOM_BOX, halfExtents=half),  # the table, the floor
+    table_and_floor = (([0.6, 0.4, 0.02], -0.02, [0.6, 0.5, 0.4, 1]), ([4.0, 4.0, 0.01], -0.76, [0.35, 0.35, 0.38, 1]))
+    for half, z, rgba in table_and_floor:
+        b.createMultiBody(0, b.createCollisionShape(p.GEOM_BOX, halfExtents=half),
                           b.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba), basePosition=[0, 0, z])
     for kind, size, mass, (x, y, _), yaw, rgba in inputs["objects"]:
         if kind == "box":
