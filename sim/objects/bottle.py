@@ -123,21 +123,28 @@ class BottleSpec(ObjectSpec):
         return float(self.radius_at(np.linspace(0, self.height_m, 801)).max())
 
     def slices(self) -> list[tuple[float, float, float, float]]:
-        """Frustum slices ``(z0, z1, r0, r1)`` within ``slice_tolerance_m`` of the profile."""
+        """Frustum slices ``(z0, z1, r0, r1)`` within ``slice_tolerance_m`` of the profile.
+
+        Greedy on a 0.5 mm grid: from the start ``i`` of a slice, its end grows one sample at a
+        time until the chord to the next sample would leave the profile by more than the
+        tolerance. The chords to 64 candidate ends are checked at once (the same arithmetic
+        per sample, so the same slices as one by one)."""
         z = np.linspace(0, self.height_m, int(self.height_m / 0.0005) + 1)
         r = self.radius_at(z)
         out = []
         i = 0
         n = len(z)
         while i < n - 1:
-            j = i + 1
-            while j + 1 < n:
-                k = j + 1
-                zs = z[i:k + 1]
-                line = r[i] + (r[k] - r[i]) * (zs - z[i]) / (z[k] - z[i])
-                if np.max(np.abs(line - r[i:k + 1])) > self.slice_tolerance_m:
+            j = n - 1  # unless a chord leaves the profile first
+            for first in range(i + 2, n, 64):
+                k = np.arange(first, min(first + 64, n))[:, None]  # candidate ends
+                m = np.arange(i, k[-1, 0] + 1)  # the samples a chord spans
+                line = r[i] + (r[k] - r[i]) * (z[m] - z[i]) / (z[k] - z[i])
+                deviation = np.where(m <= k, np.abs(line - r[m]), 0.0).max(axis=1)
+                bad = np.flatnonzero(deviation > self.slice_tolerance_m)
+                if len(bad):
+                    j = int(k[bad[0], 0]) - 1
                     break
-                j = k
             out.append((float(z[i]), float(z[j]), float(r[i]), float(r[j])))
             i = j
         return out
@@ -169,19 +176,14 @@ class BottleSpec(ObjectSpec):
         r[0] = r[-1] = 0.0
         z = np.concatenate([[0.0], z[1:-1], [self.height_m]])
         ang = np.linspace(0, 2 * np.pi, sections + 1)
-        verts, uvs = [], []
-        for zi, ri in zip(z, r):
-            for a in ang:
-                verts.append([ri * np.cos(a), ri * np.sin(a), zi])
-                uvs.append([a / (2 * np.pi), zi / self.height_m])
-        verts = np.asarray(verts)
         cols = sections + 1
-        idx = []
-        for i in range(rows - 1):
-            for j in range(sections):
-                a, b = i * cols + j, i * cols + j + 1
-                c, d = a + cols, b + cols
-                idx += [a, b, d, a, d, c]
+        rr, aa = np.meshgrid(r, ang, indexing="ij")  # (rows, cols): one ring of vertices per row
+        zz = np.broadcast_to(z[:, None], rr.shape)
+        verts = np.stack([rr * np.cos(aa), rr * np.sin(aa), zz], axis=-1).reshape(-1, 3)
+        uvs = np.stack([aa / (2 * np.pi), zz / self.height_m], axis=-1).reshape(-1, 2)
+        a = (np.arange(rows - 1)[:, None] * cols + np.arange(sections)).ravel()  # quad corners
+        b, c = a + 1, a + cols
+        idx = np.stack([a, b, c + 1, a, c + 1, c], axis=1).ravel()
         normals = verts.copy()
         normals[:, 2] = 0.0
         slope = np.repeat(np.gradient(r, z), cols)  # dr/dz per row
@@ -190,7 +192,7 @@ class BottleSpec(ObjectSpec):
         normals = np.where(norm > 1e-9, normals / np.maximum(norm, 1e-12), [[0, 0, 1]])
         normals[:cols] = [0, 0, -1]
         normals[-cols:] = [0, 0, 1]
-        return verts, np.asarray(idx, dtype=int), normals, np.asarray(uvs)
+        return verts, idx, normals, uvs
 
     def inner_radius_at(self, z) -> np.ndarray:
         return np.clip(self.radius_at(z) - self.wall_thickness_m, 0, None)
@@ -261,8 +263,10 @@ class BottleSpec(ObjectSpec):
 
     def build(self, bullet, position, yaw: float = 0.0, rgba=None) -> int:
         col = bullet.createCollisionShape(p.GEOM_MESH, fileName=convex_pieces_obj(self.collision_pieces()))
-        verts, idx, normals, uvs = self.visual_mesh()
-        vis = bullet.createVisualShape(p.GEOM_MESH, fileName=visual_obj(verts, idx, normals, uvs),
+        verts, idx, normals, _ = self.visual_mesh()
+        # no texture coordinates: a bottle is coloured, never textured, and without them pybullet
+        # renders the same pixels from a file it parses a quarter faster
+        vis = bullet.createVisualShape(p.GEOM_MESH, fileName=visual_obj(verts, idx, normals),
                                        rgbaColor=list(rgba if rgba is not None else self.rgba))
         mass, com, inertia = self.mass_properties()
         body = bullet.createMultiBody(
