@@ -99,12 +99,13 @@ def test_demo_draws_a_bar_on_stderr_only_without_no_progress(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "TQDM_DISABLE"}
     for flags, drawn in (([], True), (["--no-progress"], False)):
         proc = subprocess.run([sys.executable, "-m", "grasping.cli.main", "demo", "--out", str(tmp_path / "d"),
-                               "--parts", "", "--json", *flags], cwd=root, capture_output=True, text=True,
+                               "--parts", "pour", "--json", *flags], cwd=root, capture_output=True, text=True,
                               timeout=300, env=env)
         assert proc.returncode == 0, proc.stderr
-        assert len(proc.stdout.splitlines()) == 1 and json.loads(proc.stdout)["achieved"] == {}
+        assert len(proc.stdout.splitlines()) == 1 and set(json.loads(proc.stdout)["achieved"]) == {"pour"}
         assert "scene (seed 4)" in proc.stderr and "perceived: 2 objects" in proc.stderr
-        assert bool(re.search(r"demo: +\d+%\|.*\| 2/2", proc.stderr)) == drawn, (flags, proc.stderr)
+        # the pour part runs for more than the bar's 0.5 s delay, so the bar is drawn (at some count)
+        assert bool(re.search(r"demo: +\d+%\|", proc.stderr)) == drawn, (flags, proc.stderr)
 
 
 def test_bench_no_progress_disables_the_scripts_bars(monkeypatch):
