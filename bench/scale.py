@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -65,10 +66,10 @@ def dataset_throughput(n: int) -> dict:
     return out
 
 
-def _timed(cmd: list[str]) -> tuple[float, int, subprocess.CompletedProcess]:
+def _timed(cmd: list[str], env: dict | None = None) -> tuple[float, int, subprocess.CompletedProcess]:
     t0 = time.perf_counter()
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return time.perf_counter() - t0, max(peak, before), proc
 
@@ -113,22 +114,30 @@ def _infer_in_process(folder: Path) -> dict:
 def infer_start(starts: int) -> dict:
     """Wall time of whole ``graspchain infer`` processes on the demo scene's image and of bare
     ``python -c "import numpy, cv2"`` starts, alternated (so both see the same machine load);
-    medians over ``starts`` runs each and the ratio of the medians."""
+    medians over ``starts`` runs each and the ratio of the medians.
+
+    Both run with byte-code caching on, as after ``pip install`` (which compiles a wheel's
+    modules; numpy's and cv2's byte code is in site-packages already): ``PYTHONDONTWRITEBYTECODE``
+    is dropped from their environment and a warm-up run of each writes ``__pycache__``. With it set
+    and no cache, every process compiles graspchain's ~45 modules again (about 50 ms more)."""
     import numpy as np
 
     from grasping.demo import DEFAULT_SEED, render_demo_scene, write_rgbd
 
     rendered = render_demo_scene(DEFAULT_SEED)
     rendered.world.close()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     infer, bare = [], []
     with tempfile.TemporaryDirectory() as tmp:
         paths = write_rgbd(Path(tmp), rendered.rgb, rendered.depth, rendered.camera)
         cmd = CLI + ["infer", "--rgb", str(paths["rgb"]), "--depth", str(paths["depth"]), "--camera",
                      str(paths["camera"])]
+        bare_cmd = [sys.executable, "-c", "import numpy, cv2"]
+        _timed(bare_cmd, env), _timed(cmd, env)  # warm-up: page cache and __pycache__
         for _ in range(starts):
-            seconds, _, _ = _timed([sys.executable, "-c", "import numpy, cv2"])
+            seconds, _, _ = _timed(bare_cmd, env)
             bare.append(seconds)
-            seconds, _, proc = _timed(cmd)
+            seconds, _, proc = _timed(cmd, env)
             if proc.returncode != 0:
                 raise SystemExit(f"graspchain infer failed: {proc.stderr.strip()}")
             infer.append(seconds)
