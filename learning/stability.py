@@ -176,8 +176,10 @@ class StabilityEstimator(ParamsMixin):
             raise InputError(f"StabilityEstimator random_state: expected an integer seed, got {self.random_state!r}")
 
     # ------------------------------------------------------------------ fitting
-    def fit(self, X, X_unstable=None) -> "StabilityEstimator":
+    def fit(self, X, X_unstable=None, on_candidate=None) -> "StabilityEstimator":
         """Fit on stable grasps ``X`` (n, d); ``X_unstable`` (n_u, d) are negatives for the ROC.
+        ``on_candidate(done, total)``, if given, is called after each component count BIC tries
+        (for progress bars; the fit does not depend on it).
 
         With a per-dimension ``reg_covar`` r (d,), EM runs on ``X`` with column j scaled by
         ``c_j = sqrt(min(r) / r_j)`` and the scalar floor ``min(r)``, and the mixture is mapped
@@ -214,6 +216,8 @@ class StabilityEstimator(ParamsMixin):
             bics.append(float(gm.bic(X_em)) + bic_shift)
             if best is None or bics[-1] < best[0]:
                 best = (bics[-1], gm)
+            if on_candidate is not None:
+                on_candidate(len(bics), len(candidates))
         gm = best[1]
         m, d = gm.means_.shape
         covs = gmm_math.to_full_covariances(gm.covariances_, self.covariance_type, m, d)

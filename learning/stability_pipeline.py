@@ -38,8 +38,9 @@ class StabilityPipeline(ParamsMixin):
         self.features = features
         self.estimator = estimator
 
-    def fit(self, K, L, S, unstable: Sequence | None = None) -> "StabilityPipeline":
-        """Fit on stable ``(K, L, S)``; ``unstable`` is an optional ``(K_u, L_u, S_u)`` of negatives."""
+    def fit(self, K, L, S, unstable: Sequence | None = None, on_candidate=None) -> "StabilityPipeline":
+        """Fit on stable ``(K, L, S)``; ``unstable`` is an optional ``(K_u, L_u, S_u)`` of negatives;
+        ``on_candidate`` goes to :meth:`StabilityEstimator.fit` (progress of the BIC search)."""
         template = self.features if self.features is not None else GraspFeatures()
         feats = GraspFeatures(**template.get_params(deep=False))
         feats.fit(K, L, S)
@@ -49,7 +50,7 @@ class StabilityPipeline(ParamsMixin):
                 raise InputError("StabilityPipeline.fit: unstable must be a (K, L, S) triple of arrays")
             neg = feats.transform(*unstable)
         est = StabilityEstimator(**(self.estimator or StabilityEstimator()).get_params(deep=False))
-        est.fit(feats.transform(K, L, S), neg)
+        est.fit(feats.transform(K, L, S), neg, on_candidate=on_candidate)
         self.features_, self.estimator_ = feats, est
         return self
 

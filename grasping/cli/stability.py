@@ -77,7 +77,7 @@ def register(top, groups) -> None:
 
 def _train(args: argparse.Namespace) -> int:
     from graspchain.config import from_mapping
-    from grasping.cli.common import emit_json
+    from grasping.cli.common import emit_json, progress_bar
     from grasping.stability.model import StabilityTrainConfig, train_stability
 
     config = from_mapping(StabilityTrainConfig, {"split_seed": args.split_seed, "stride": args.stride,
@@ -90,7 +90,12 @@ def _train(args: argparse.Namespace) -> int:
                                                  "tactile_reg_covar": args.tactile_reg_covar,
                                                  "tactile_residual": not args.no_tactile_residual},
                               source="command line")
-    pipe, info = train_stability(args.data, config)
+    with progress_bar(args, config.max_components, "train stability (BIC)", "fit") as bar:
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        pipe, info = train_stability(args.data, config, progress)
     path = pipe.save(args.out, meta={"train": info, "data": str(args.data), "split_seed": args.split_seed})
     figures = {"model": str(path), **info}
     if args.json:

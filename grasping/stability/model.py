@@ -92,18 +92,21 @@ def reg_covar_per_dimension(config: StabilityTrainConfig, features: GraspFeature
     return [float(v) for v in reg]
 
 
-def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig()) -> tuple[StabilityPipeline, dict]:
+def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig(),
+                    progress=None) -> tuple[StabilityPipeline, dict]:
     """Fit the pipeline on the training trials of the dataset in ``root``; returns it and a
-    JSON-ready summary (sample counts, BIC choice, threshold, timings). See :func:`fit_stability`."""
+    JSON-ready summary (sample counts, BIC choice, threshold, timings). See :func:`fit_stability`
+    (``progress(done, total)`` after each component count the BIC search fits)."""
     t0 = time.perf_counter()
     parts = split_trials(load_trials(root), config.split_seed)
-    pipe, info = fit_stability(parts["train"], config)
+    pipe, info = fit_stability(parts["train"], config, progress)
     info["heldout_weights"] = parts["heldout_weights"]
     info["seconds"] = round(time.perf_counter() - t0, 2)
     return pipe, info
 
 
-def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConfig()) -> tuple[StabilityPipeline, dict]:
+def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConfig(),
+                  progress=None) -> tuple[StabilityPipeline, dict]:
     """Fit the pipeline on the trials ``train`` (:class:`grasping.stability.data.Trial`).
 
     With ``threshold_trials > 0`` that share of the trials (seeded) is kept out of the
@@ -111,6 +114,7 @@ def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConf
     eq. (3)'s bounds with ``threshold_bounds="eq3"``): the estimator's own validation split is
     by sample, and samples of one trial (one grasp configuration) are near copies of each
     other, so a threshold chosen on them is far too optimistic for new configurations.
+    ``progress(done, total)`` is called after each component count of the BIC search.
     """
     t0 = time.perf_counter()
     order = np.random.default_rng(config.random_state).permutation(len(train))
@@ -126,7 +130,7 @@ def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConf
                              threshold_bounds=config.threshold_bounds, two_sigma=config.two_sigma,
                              random_state=config.random_state)
     pipe = StabilityPipeline(feats, est)
-    pipe.fit(*pos, unstable=neg if neg[0].shape[0] else None)
+    pipe.fit(*pos, unstable=neg if neg[0].shape[0] else None, on_candidate=progress)
     e = pipe.estimator_
     held_pos, held_neg = frames(held, "positive", config.stride), frames(held, "unstable")
     if held_pos[0].shape[0] and held_neg[0].shape[0]:

@@ -288,3 +288,14 @@ def test_per_dimension_reg_covar_survives_save_and_load(tmp_path):
     assert back.get_params()["reg_covar"] == [0.01, 0.3]
     refit = StabilityEstimator(**back.get_params()).fit(X, neg)
     np.testing.assert_allclose(refit.covariances_, est.covariances_)
+
+
+def test_on_candidate_reports_each_bic_count_and_changes_nothing():
+    rng = np.random.default_rng(3)
+    X = np.vstack([rng.normal(-2, 0.5, (80, 2)), rng.normal(2, 0.5, (80, 2))])
+    calls = []
+    a = StabilityEstimator(max_components=4, random_state=0).fit(X, on_candidate=lambda d, n: calls.append((d, n)))
+    b = StabilityEstimator(max_components=4, random_state=0).fit(X)
+    assert calls == [(1, 4), (2, 4), (3, 4), (4, 4)]
+    np.testing.assert_array_equal(a.means_, b.means_)
+    assert a.threshold_ == b.threshold_
