@@ -61,3 +61,15 @@ def project(points_cam: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Pixel coordinates (n, 2) of camera-frame points (n, 3) with ``z > 0``."""
     p = np.asarray(points_cam, dtype=float) @ np.asarray(K, dtype=float).T
     return p[:, :2] / p[:, 2:3]
+
+
+def coloured_cloud(rgb: np.ndarray, depth_m: np.ndarray, K: np.ndarray, R: np.ndarray | None, t: np.ndarray | None,
+                   mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pixels of ``mask`` (H, W) bool that have a reading, as points (n, 3) float32 metres in
+    the output frame (world when ``R`` (3, 3), ``t`` (3,) metres are given, ``x_cam = R x + t``;
+    else camera) and their colours (n, 3) uint8 from ``rgb`` (H, W, 3), in row-major pixel order."""
+    keep = mask & (depth_m > 0)
+    points = backproject(depth_m, K)[keep].astype(float)
+    if R is not None:
+        points = (points - np.asarray(t, dtype=float)) @ np.asarray(R, dtype=float)
+    return points.astype(np.float32), rgb[keep]

@@ -1,11 +1,14 @@
 """``graspchain infer``: objects and geometry from one RGBD image (JSON on stdout).
 
-    graspchain infer --rgb RGB.png --depth DEPTH.png --camera CAMERA.json [--out result.json] [--overlay o.png]
-    graspchain infer --scene DIR [--view N] [--out result.json] [--overlay o.png]
+    graspchain infer --rgb RGB.png|.jpg --depth DEPTH.png|.npy --camera CAMERA.json [--out result.json]
+                     [--overlay o.png] [--cloud cloud.ply]
+    graspchain infer --scene DIR [--view N] [--out result.json] [--overlay o.png] [--cloud cloud.ply]
 
-``--scene`` reads a BOP scene folder of our dataset jobs: ``DIR/scene_camera.json`` (view ``N``,
-default 0), ``DIR/rgb/NNNNNN.png`` and ``DIR/depth/NNNNNN.png``. The JSON contract is in
-``docs/perception.md``. Bad input: one line naming the file, exit code 2.
+``--camera`` is a BOP ``scene_camera`` entry (our own camera form) or a BOP dataset's root
+``camera.json``; ``--depth`` a 16-bit PNG or float metres in a ``.npy`` (see
+``perception/io.py``). ``--scene`` reads a BOP scene folder: ``DIR/scene_camera.json`` (view
+``N``, default 0), ``DIR/rgb/NNNNNN.png`` (or ``.jpg``) and ``DIR/depth/NNNNNN.png``. The JSON
+contract is in ``docs/perception.md``. Bad input: one line naming the file, exit code 2.
 """
 
 from __future__ import annotations
@@ -21,13 +24,17 @@ def register(top, groups) -> None:
     parser = top.add_parser("infer", help="segment bottles and sheets in one RGBD image and measure them",
                             description="Objects and geometry from one RGBD image; JSON on stdout.")
     src = parser.add_argument_group("input (either --rgb/--depth/--camera or --scene)")
-    src.add_argument("--rgb", help="8-bit RGB PNG")
-    src.add_argument("--depth", help="16-bit depth PNG (0 = no reading)")
-    src.add_argument("--camera", help="CAMERA.json with BOP scene_camera keys (cam_K, depth_scale, ...)")
-    src.add_argument("--scene", help="BOP scene folder (scene_camera.json, rgb/, depth/)")
+    src.add_argument("--rgb", help="8-bit colour PNG or JPEG")
+    src.add_argument("--depth", help="16-bit depth PNG (0 = no reading) or float32/float64 metres in a .npy "
+                                     "(NaN or 0 = no reading)")
+    src.add_argument("--camera", help="camera JSON: a BOP scene_camera entry (cam_K, depth_scale, optional "
+                                      "cam_R_w2c, cam_t_w2c, ...) or a BOP root camera.json (fx, fy, cx, cy, ...)")
+    src.add_argument("--scene", help="BOP scene folder (scene_camera.json, rgb/ PNG or JPEG, depth/)")
     src.add_argument("--view", type=int_in(0, 999999, "a view id"), default=None, help="view id in --scene (default 0)")
     parser.add_argument("--out", help="also write the JSON result to this file")
     parser.add_argument("--overlay", help="write an overlay PNG (masks, axes, radii, rectangles, labels)")
+    parser.add_argument("--cloud", help="write the segmented objects' points as a coloured binary PLY "
+                                        "(metres, in the output frame)")
     parser.add_argument("--global-model", default=None,
                         help="global BO model for the bottles' grasp block (default trained/global-bo.npz)")
     parser.add_argument("--stability-model", default=None,
@@ -50,8 +57,10 @@ def _paths(args: argparse.Namespace) -> tuple[Path, Path, Path, int | None]:
         scene = Path(args.scene)
         if not scene.is_dir():
             raise InputError("scene folder not found (expected a BOP scene folder)", source=str(scene))
-        return scene / "rgb" / f"{view:06d}.png", scene / "depth" / f"{view:06d}.png", \
-            scene / "scene_camera.json", view
+        rgb = scene / "rgb" / f"{view:06d}.png"
+        if not rgb.exists() and rgb.with_suffix(".jpg").exists():
+            rgb = rgb.with_suffix(".jpg")
+        return rgb, scene / "depth" / f"{view:06d}.png", scene / "scene_camera.json", view
     if args.view is not None:
         raise InputError("--view: only with --scene")
     if not all(files):
@@ -61,17 +70,22 @@ def _paths(args: argparse.Namespace) -> tuple[Path, Path, Path, int | None]:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
-    """Refuse unusable ``--out``/``--overlay`` names before any work."""
+    """Refuse unusable ``--out``/``--overlay``/``--cloud`` names before any work."""
     from graspchain.errors import OutputError
 
-    for flag, target in (("--out", args.out), ("--overlay", args.overlay)):
-        if target and Path(target).is_dir():
+    named = [(flag, target) for flag, target in (("--out", args.out), ("--overlay", args.overlay),
+                                                 ("--cloud", args.cloud)) if target]
+    for flag, target in named:
+        if Path(target).is_dir():
             raise OutputError(f"{flag}: expected a file name, got a folder", source=target)
-    if args.overlay and Path(args.overlay).suffix.lower() != ".png":
-        raise OutputError(f"--overlay: expected a file name ending in .png, got {Path(args.overlay).suffix or 'none'}",
-                          source=args.overlay)
-    if args.out and args.overlay and os.path.realpath(args.out) == os.path.realpath(args.overlay):
-        raise OutputError("--overlay: expected a file other than --out", source=args.overlay)
+    for flag, target, suffix in (("--overlay", args.overlay, ".png"), ("--cloud", args.cloud, ".ply")):
+        if target and Path(target).suffix.lower() != suffix:
+            raise OutputError(f"{flag}: expected a file name ending in {suffix}, got {Path(target).suffix or 'none'}",
+                              source=target)
+    for i, (flag, target) in enumerate(named):
+        for other, earlier in named[:i]:
+            if os.path.realpath(target) == os.path.realpath(earlier):
+                raise OutputError(f"{flag}: expected a file other than {other}", source=target)
 
 
 def _infer(args: argparse.Namespace) -> int:
@@ -90,8 +104,9 @@ def _infer(args: argparse.Namespace) -> int:
     depth = pio.read_depth(depth_path, (rgb.shape[1], rgb.shape[0]))
     camera = pio.read_camera(cam_path) if view is None else pio.read_scene_camera(cam_path, view)
     pio.check_size(camera, rgb, str(cam_path))
+    depth_m = pio.depth_in_metres(depth, camera, str(cam_path))
     try:
-        analysis = analyse(rgb, pio.depth_to_metres(depth, camera.depth_scale), camera.K, camera.R, camera.t)
+        analysis = analyse(rgb, depth_m, camera.K, camera.R, camera.t)
     except InputError as exc:
         raise exc.with_source(str(depth_path)) from None
     if args.no_plans:
@@ -110,6 +125,11 @@ def _infer(args: argparse.Namespace) -> int:
         if not ok:  # pragma: no cover - encoding an in-memory uint8 image does not fail
             raise OutputError("cannot encode the overlay PNG", source=args.overlay)
         outputs[args.overlay] = buf.tobytes()
-    atomic_write_files(outputs)  # both or neither
+    if args.cloud:
+        from perception.pointcloud import coloured_cloud
+
+        points, colours = coloured_cloud(rgb, depth_m, camera.K, camera.R, camera.t, analysis.segmentation.labels > 0)
+        outputs[args.cloud] = pio.ply_bytes(points, colours, analysis.frame)
+    atomic_write_files(outputs)  # all or none
     emit_json(result)
     return 0
