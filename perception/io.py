@@ -42,6 +42,7 @@ import stat
 import struct
 import sys
 import tempfile
+import tokenize
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -232,7 +233,7 @@ def _read_npy_depth(path: Path, size: tuple[int, int] | None) -> np.ndarray:
             offset = fh.tell()
     except OSError as exc:
         raise InputError(f"cannot read depth image ({exc.strerror})", source=str(path)) from None
-    except ValueError:
+    except (ValueError, SyntaxError, TypeError, tokenize.TokenError):  # what numpy's header parser raises
         raise InputError("depth image is not a valid .npy file (corrupt header)", source=str(path)) from None
     if dtype.kind != "f" or dtype.itemsize not in (4, 8):
         what = "an object array (pickled)" if dtype.hasobject else f"dtype {dtype}"
