@@ -244,3 +244,122 @@ def test_infer_loads_no_simulator_nor_heavy_library(files, tmp_path):
     cv2.imwrite(str(back), np.full((192, 256), 90, np.uint8))
     tops = {m.split(".")[0] for m in _modules_at_exit(tmp_path, *base, "--sheet-back-image", back)}
     assert "torch" in tops and not tops & {"sim", "pybullet", "trimesh", "ray"}, sorted(tops & set(HEAVY))
+
+
+# -- the camera forms, JPEG colour, float depth and --cloud ----------------------------------------
+def _infer_json(capsys, files, **override):
+    paths = {**files, **override}
+    code, out, err = _run(capsys, "--rgb", paths["rgb"], "--depth", paths["depth"], "--camera", paths["camera"],
+                          "--no-plans")
+    assert code == 0, err
+    return json.loads(out)
+
+
+def _classes(result):
+    return sorted(o["class"] for o in result["objects"])
+
+
+def test_camera_forms(capsys, files, tmp_path):
+    """The root camera.json and a scene_camera entry without extrinsics give the camera frame;
+    the documented optional keys change nothing; an unknown key is one line naming it."""
+    entry = json.loads(Path(files["camera"]).read_text())
+    world = _infer_json(capsys, files)
+    extra = _camera_with(files, tmp_path, "extra.json", lambda e: e.update(view_level=0, elev=50, mode=0))
+    assert _infer_json(capsys, files, camera=extra) == world
+    bare = _camera_with(files, tmp_path, "bare.json", lambda e: [e.pop("cam_R_w2c"), e.pop("cam_t_w2c")])
+    camera = _infer_json(capsys, files, camera=bare)
+    assert camera["frame"] == "camera" and _classes(camera) == ["bottle", "sheet"]
+    K = entry["cam_K"]
+    root = tmp_path / "camera.json"
+    root.write_text(json.dumps({"cx": K[2], "cy": K[5], "fx": K[0], "fy": K[4], "depth_scale": entry["depth_scale"],
+                                "width": 640, "height": 480}))
+    assert _infer_json(capsys, files, camera=root) == camera
+    p = _camera_with(files, tmp_path, "unknown.json", lambda e: e.__setitem__("cam_model", {}))
+    _bad(capsys, files, [str(p), "unknown key(s) 'cam_model'"], camera=p)
+    root.write_text(json.dumps({"cx": K[2], "cy": K[5], "fx": K[0], "fy": K[4], "width": 640, "height": 480}))
+    _bad(capsys, files, [str(root), "'depth_scale' is missing", "16-bit PNG"], camera=root)
+
+
+def test_jpeg_colour_and_float_depth(capsys, files, scene, tmp_path):
+    rendered = scene[1]
+    png = _infer_json(capsys, files)
+    jpg = tmp_path / "rgb.jpg"
+    cv2.imwrite(str(jpg), cv2.cvtColor(rendered.rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 92])
+    result = _infer_json(capsys, files, rgb=jpg)
+    assert _classes(result) == ["bottle", "sheet"]
+    for a, b in zip(png["objects"], result["objects"]):
+        assert a["class"] == b["class"] and abs(a.get("grasp_radius_m", 0) - b.get("grasp_radius_m", 0)) < 0.001
+    from perception import io as pio
+
+    metres = pio.depth_to_metres(pio.read_depth(files["depth"]), 0.1).astype(np.float64)
+    metres[metres == 0] = np.nan
+    npy = tmp_path / "depth.npy"
+    np.save(npy, metres)
+    root = tmp_path / "camera.json"  # no depth_scale: float metres need none
+    K = json.loads(Path(files["camera"]).read_text())["cam_K"]
+    root.write_text(json.dumps({"cx": K[2], "cy": K[5], "fx": K[0], "fy": K[4], "width": 640, "height": 480}))
+    bare = _camera_with(files, tmp_path, "bare.json", lambda e: [e.pop("cam_R_w2c"), e.pop("cam_t_w2c")])
+    assert _infer_json(capsys, files, depth=npy, camera=root) == _infer_json(capsys, files, camera=bare)
+    assert _infer_json(capsys, files, depth=npy) == png  # the same metres as the PNG's: the same bytes
+    bad = tmp_path / "bad.npy"
+    np.save(bad, metres[:, :320])
+    _bad(capsys, files, [str(bad), "320x480", "expected 640x480"], depth=bad)
+    np.save(bad, np.array([[None]], dtype=object), allow_pickle=True)
+    _bad(capsys, files, [str(bad), "object array (pickled)"], depth=bad)
+    np.save(bad, np.full((480, 640), np.nan))
+    _bad(capsys, files, [str(bad), "all pixels are NaN or 0"], depth=bad)
+    np.save(bad, -metres)
+    _bad(capsys, files, [str(bad), "expected depth in metres in [0.001, 100]"], depth=bad)
+
+
+def _read_ply(path: Path) -> tuple[list[str], np.ndarray]:
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").splitlines()
+    assert header[:2] == ["ply", "format binary_little_endian 1.0"]
+    n = int(next(line.split()[2] for line in header if line.startswith("element vertex")))
+    vertex = np.frombuffer(data[end:], dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("r", "u1"), ("g", "u1"),
+                                              ("b", "u1")])
+    assert len(vertex) == n
+    return header, vertex
+
+
+def test_cloud_ply(capsys, files, scene, tmp_path):
+    """The segmented objects' points in the world frame: above the table, inside the objects'
+    footprints, coloured like them; written with --out all or none."""
+    out, cloud = tmp_path / "r.json", tmp_path / "c.ply"
+    code, stdout, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                             "--no-plans", "--out", out, "--cloud", cloud)
+    assert code == 0, err
+    header, v = _read_ply(cloud)
+    assert "comment graspchain infer: points of the segmented objects, metres, world frame" in header
+    assert len(v) > 2000
+    xyz = np.stack([v["x"], v["y"], v["z"]], axis=1)
+    assert np.percentile(xyz[:, 2], 1) > -0.003 and xyz[:, 2].max() < 0.25  # on or above the table (z = 0)
+    near = [min(np.linalg.norm(xyz[:, :2] - c, axis=1)) for c in ((-0.04, 0.04), (0.08, -0.06))]
+    assert max(near) < 0.02  # both objects are in the cloud
+    bottle = np.linalg.norm(xyz[:, :2] - (-0.04, 0.04), axis=1) < 0.03
+    assert v["b"][bottle].mean() > v["r"][bottle].mean()  # the bottle is blue
+    cloud.unlink()
+    out.unlink()
+    (tmp_path / "a-file").write_text("")  # a folder that cannot be made: the cloud fails, --out is not written
+    code, stdout, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", files["camera"],
+                             "--no-plans", "--out", out, "--cloud", tmp_path / "a-file" / "c.ply")
+    assert code == 2 and stdout == "" and len(err.strip().splitlines()) == 1 and not out.exists()
+    for args, expected in (((("--cloud", tmp_path / "c.xyz")), "expected a file name ending in .ply"),
+                           (("--out", tmp_path / "c.ply", "--cloud", tmp_path / "c.ply"),
+                            "--cloud: expected a file other than --out"),
+                           (("--cloud", tmp_path), "--cloud: expected a file name, got a folder")):
+        code, stdout, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera",
+                                 files["camera"], *args)
+        assert code == 2 and stdout == "" and expected in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_cloud_in_the_camera_frame(capsys, files, tmp_path):
+    bare = _camera_with(files, tmp_path, "bare.json", lambda e: [e.pop("cam_R_w2c"), e.pop("cam_t_w2c")])
+    cloud = tmp_path / "c.ply"
+    code, out, err = _run(capsys, "--rgb", files["rgb"], "--depth", files["depth"], "--camera", bare,
+                          "--no-plans", "--cloud", cloud)
+    assert code == 0, err
+    header, v = _read_ply(cloud)
+    assert header[2].endswith("camera frame") and 0.5 < np.median(v["z"]) < 1.0  # the camera is 0.8 m away
