@@ -13,12 +13,6 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install -q --upgrade pip
 	# torch first, pinned: pip then takes the CPU build (a bare "torch" would pull a CUDA build)
 	$(BIN)/python -m pip install -q torch==2.13.0
-	# open3d needs Debian's libusb-1.0-0
-	@if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0'; then \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    apt-get install -y -q libusb-1.0-0 >/dev/null 2>&1 || { apt-get update -q >/dev/null && apt-get install -y -q libusb-1.0-0 >/dev/null; }; \
-	  else echo "note: open3d needs libusb-1.0-0 (sudo apt-get install libusb-1.0-0)"; fi; \
-	fi
 	$(BIN)/python -m pip install -q -c constraints.txt -e '.[test,plot,ray,peers,gym]'
 	touch $(STAMP)
 

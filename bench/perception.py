@@ -319,7 +319,11 @@ def process_latency(data: Path, runs: int) -> dict:
 
 def stage_timings(data: Path, scenes: int) -> dict:
     """Back-projection and plane fitting: our numpy stages against open3d's (median ms per image)."""
-    import open3d as o3d
+    try:
+        import open3d as o3d
+    except ImportError:
+        raise SystemExit("--stages compares against open3d, an optional extra: pip install -c constraints.txt "
+                         "'.[o3d]' (on Debian also apt-get install libusb-1.0-0)") from None
 
     from perception.plane import fit_table_plane
     from perception.pointcloud import backproject, pixel_rays
