@@ -60,6 +60,16 @@ class ObjectSpec(abc.ABC):
         by ``yaw`` (rad) about world z; return the body unique id."""
 
     @abc.abstractmethod
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """The rendered surface as ``(vertices (n, 3) m, faces (m, 3) int)`` in the body frame
+        (origin at the base centre, z up), faces wound outwards: what model files export."""
+
+    @abc.abstractmethod
+    def convex_parts(self) -> list[np.ndarray]:
+        """Point sets (body frame, m) whose convex hulls together cover exactly the rendered
+        surface: the silhouette of the object is the union of their projected hulls."""
+
+    @abc.abstractmethod
     def footprint_radius(self) -> float:
         """Radius of a circle in the table plane that covers the object (m), for placement."""
 

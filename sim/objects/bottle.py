@@ -194,6 +194,16 @@ class BottleSpec(ObjectSpec):
         normals[-cols:] = [0, 0, 1]
         return verts, idx, normals, uvs
 
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        verts, idx, _, _ = self.visual_mesh()
+        return verts, idx.reshape(-1, 3)
+
+    def convex_parts(self) -> list[np.ndarray]:
+        """Consecutive vertex rings of :meth:`visual_mesh`: each pair bounds a frustum slice of
+        the revolved surface (convex), and the slices stack up to the whole bottle."""
+        rings = self.visual_mesh()[0].reshape(120, -1, 3)
+        return [np.vstack(rings[i:i + 2]) for i in range(len(rings) - 1)]
+
     def inner_radius_at(self, z) -> np.ndarray:
         return np.clip(self.radius_at(z) - self.wall_thickness_m, 0, None)
 

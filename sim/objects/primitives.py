@@ -60,6 +60,17 @@ class BoxSpec(ObjectSpec):
     def footprint_radius(self) -> float:
         return float(np.hypot(self.size_m[0], self.size_m[1]) / 2)
 
+    def convex_parts(self) -> list[np.ndarray]:
+        x, y, z = self.size_m
+        corners = np.array([[sx * x / 2, sy * y / 2, sz * z] for sz in (0, 1) for sy in (-1, 1) for sx in (-1, 1)])
+        return [corners]
+
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cuboid's 8 corners (bottom 0-3, top 4-7, x fastest) and 12 outward triangles."""
+        faces = np.array([[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
+                          [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]])
+        return self.convex_parts()[0], faces
+
     def build(self, bullet, position, yaw: float = 0.0, rgba=None) -> int:
         half = [s / 2 for s in self.size_m]
         # the body frame origin is the base centre: shift the shape up by half its height
@@ -204,6 +215,24 @@ class FrustumSpec(ObjectSpec):
     def footprint_radius(self) -> float:
         return max(self.bottom_radius_m, self.top_radius_m)
 
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """The visual mesh: base centre, 49 bottom and 49 top ring vertices (48 sections, the
+        seam doubled), top centre; 192 outward triangles."""
+        sec = 48
+        a = np.linspace(0, 2 * np.pi, sec + 1)
+        verts = [[0, 0, 0]] + [[self.bottom_radius_m * np.cos(t), self.bottom_radius_m * np.sin(t), 0] for t in a] \
+            + [[self.top_radius_m * np.cos(t), self.top_radius_m * np.sin(t), self.height_m] for t in a] \
+            + [[0, 0, self.height_m]]
+        top_c = len(verts) - 1
+        idx = []
+        for j in range(sec):
+            b0, b1, t0, t1 = 1 + j, 2 + j, 2 + sec + j, 3 + sec + j
+            idx += [0, b1, b0, b0, b1, t1, b0, t1, t0, t0, t1, top_c]
+        return np.asarray(verts), np.asarray(idx).reshape(-1, 3)
+
+    def convex_parts(self) -> list[np.ndarray]:
+        return [self.mesh()[0]]
+
     def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
         z = np.linspace(0, self.height_m, 400)
         r = self.radius_at(z)
@@ -222,17 +251,8 @@ class FrustumSpec(ObjectSpec):
         rings = [np.c_[(r * scale - m) * np.cos(ang), (r * scale - m) * np.sin(ang), np.full(n, z)]
                  for z, r in ((m, self.bottom_radius_m), (self.height_m - m, self.top_radius_m))]
         col = bullet.createCollisionShape(p.GEOM_MESH, fileName=convex_pieces_obj([np.vstack(rings)]))
-        sec = 48
-        a = np.linspace(0, 2 * np.pi, sec + 1)
-        verts = [[0, 0, 0]] + [[self.bottom_radius_m * np.cos(t), self.bottom_radius_m * np.sin(t), 0] for t in a] \
-            + [[self.top_radius_m * np.cos(t), self.top_radius_m * np.sin(t), self.height_m] for t in a] \
-            + [[0, 0, self.height_m]]
-        top_c = len(verts) - 1
-        idx = []
-        for j in range(sec):
-            b0, b1, t0, t1 = 1 + j, 2 + j, 2 + sec + j, 3 + sec + j
-            idx += [0, b1, b0, b0, b1, t1, b0, t1, t0, t0, t1, top_c]
-        vis = bullet.createVisualShape(p.GEOM_MESH, fileName=visual_obj(np.asarray(verts), np.asarray(idx)),
+        verts, faces = self.mesh()
+        vis = bullet.createVisualShape(p.GEOM_MESH, fileName=visual_obj(verts, faces.ravel()),
                                        rgbaColor=list(rgba if rgba is not None else self.rgba))
         mass, com, inertia = self.mass_properties()
         body = bullet.createMultiBody(

@@ -42,3 +42,22 @@ def test_frustum_com_and_base_frame(world):
     world.run(0.3)
     pos, _ = base_pose(world.bullet, body)
     np.testing.assert_allclose(pos, [0.1, 0.1, 0.0], atol=6e-4)
+
+
+def _signed_volume(vertices, faces):
+    tri = vertices[faces]
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6)
+
+
+def test_meshes_are_closed_outward_and_match_the_convex_parts():
+    from scipy.spatial import ConvexHull
+
+    for name, volume in (("box", 0.065 * 0.065 * 0.11), ("cup", None), ("bottle-a", None)):
+        spec = get(name)
+        v, f = spec.mesh()
+        parts_volume = sum(ConvexHull(p).volume for p in spec.convex_parts())
+        assert _signed_volume(v, f) > 0  # wound outwards
+        np.testing.assert_allclose(_signed_volume(v, f), parts_volume, rtol=1e-6)
+        if volume is not None:
+            np.testing.assert_allclose(parts_volume, volume, rtol=1e-9)
+        assert abs(v[:, 2].min()) < 1e-12  # origin at the base centre, z up
