@@ -62,7 +62,9 @@ def bench_dataset(n_scenes: int) -> dict:
             res = run_job(spec, Path(tmp) / f"w{workers}", workers=workers, progress=False)
             out[f"scenes_per_s_{workers}_workers"] = round(res.made / res.seconds, 3)
             hashes[workers] = res.content_sha256
-        out.update(bench_reference(spec, Path(tmp) / "side-by-side", hashes[1]))
+        # the side-by-side pass writes items only: compare the items' hash (root files aside)
+        out.update(bench_reference(spec, Path(tmp) / "side-by-side", content_hash(Path(tmp) / "w1" / spec.split,
+                                                                                  spec.scenes)))
     out["scenes"] = n_scenes
     out["identical_bytes_1_vs_2_workers"] = hashes[1] == hashes[2]
     out["speedup_2_workers"] = round(out["scenes_per_s_2_workers"] / out["scenes_per_s_1_workers"], 3)

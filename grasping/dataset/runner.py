@@ -5,6 +5,7 @@ Layout of an output folder::
     OUT/job.json                      spec, spec hash, package versions, status, content hash
     OUT/<split>/<item:06d>/...        one folder per item (a BOP scene for ``tabletop``)
     OUT/<split>/<item:06d>/item_manifest.json   sha256 of every file of the item
+    OUT/camera.json, OUT/models/...   files of the whole dataset (a kind's ``root_files(spec)``)
 
 A job holds an exclusive lock on ``OUT/.graspchain.lock`` (:func:`graspchain.io.exclusive_lock`)
 from its first check of the folder to its last write, so a second job on the same folder (the
@@ -21,6 +22,11 @@ finished item against its manifest (:func:`item_ok`: exactly the listed files, n
 with its sha256; any other item is removed and made again, counted as ``repaired``) and makes
 the missing ones. Items depend only on the spec and their index, so the bytes are the same for
 any worker count and any interruption history; ``job.json`` records no worker count and no time.
+
+A kind whose module defines ``root_files(spec) -> {relative path: bytes}`` (``tabletop``: the
+BOP root ``camera.json`` and ``models/``) has them written after the items, each atomically
+(written again on every run, also with ``--resume``); ``job.json`` lists their sha256 under
+``root_files`` and ``content_sha256`` covers them.
 """
 
 from __future__ import annotations
@@ -39,15 +45,15 @@ from tqdm import tqdm
 import graspchain
 from graspchain.config import to_mapping
 from graspchain.errors import OutputError
-from graspchain.io import (LOCK_NAME, TMP_PREFIX, atomic_write_json, dumps_json, ensure_writable_dir, exclusive_lock,
-                           fsync_dir, read_json)
+from graspchain.io import (LOCK_NAME, TMP_PREFIX, atomic_write_files, atomic_write_json, dumps_json,
+                           ensure_writable_dir, exclusive_lock, fsync_dir, read_json)
 from graspchain.modelfile import sha256_bytes, sha256_file
 
 from grasping.dataset.spec import KINDS
 from grasping.backends import check_backend, imap_unordered
 
 FORMAT = "graspchain-dataset"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: BOP root files (camera.json, models/), stable obj_ids, full masks by default
 MANIFEST = "item_manifest.json"
 
 
@@ -232,15 +238,29 @@ def _short(value) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def content_hash(split_dir: Path, n_items: int) -> str:
-    """sha256 over the items' manifests in index order; each manifest holds the sha256 of every
-    file of its item, and every item is verified or freshly written, so this covers the file
+def content_hash(split_dir: Path, n_items: int, root_files: dict[str, str] | None = None) -> str:
+    """sha256 over the items' manifests in index order, then over the root files' listing
+    ``{relative path: sha256}`` when there is one; each manifest holds the sha256 of every file
+    of its item, and every item is verified or freshly written, so this covers the file
     contents."""
     h = hashlib.sha256()
     for i in range(n_items):
         h.update(f"{i:06d}\n".encode())
         h.update((split_dir / f"{i:06d}" / MANIFEST).read_bytes())
+    if root_files is not None:
+        h.update(dumps_json(root_files).encode())
     return h.hexdigest()
+
+
+def write_root_files(out: Path, spec) -> dict[str, str] | None:
+    """Write the kind's ``root_files(spec)`` under ``out`` (each atomically, fsynced); their
+    ``{relative path: sha256}``, or None for a kind without root files."""
+    module = _module(spec)
+    if not hasattr(module, "root_files"):
+        return None
+    files = module.root_files(spec)
+    atomic_write_files({out / rel: data for rel, data in files.items()})
+    return {rel: hashlib.sha256(data).hexdigest() for rel, data in sorted(files.items())}
 
 
 def run_job(spec, out: str | Path, *, spec_path: str = "job spec", workers: int = 1, resume: bool = False,
@@ -283,7 +303,10 @@ def run_job(spec, out: str | Path, *, spec_path: str = "job spec", workers: int 
                 bar.update(writer.wait())
         finally:
             bar.close()
-        digest = content_hash(split_dir, spec.items)
+        root = write_root_files(out, spec)
+        digest = content_hash(split_dir, spec.items, root)
         meta.update(status="complete", content_sha256=digest)
+        if root is not None:
+            meta["root_files"] = root
         atomic_write_json(out / "job.json", meta)
     return JobResult(out, spec.items, len(pending), reused, repaired, digest, time.perf_counter() - t0)

@@ -25,7 +25,9 @@ KINDS: dict[str, str] = {
 
 @dataclass(frozen=True)
 class TabletopJob:
-    """RGBD table scenes in BOP format (``datasets/tabletop*.toml``)."""
+    """RGBD table scenes in BOP format (``datasets/tabletop*.toml``). ``full_masks``: the full
+    silhouettes (``mask/``, ``bbox_obj``, ``px_count_all``, ``visib_fract``), drawn from the
+    object models (on by default; off saves about 2 ms per object and view)."""
 
     kind: str
     name: str
@@ -33,7 +35,7 @@ class TabletopJob:
     seed: int = 0
     views_per_scene: int = 1
     split: str = "train"
-    full_masks: bool = False
+    full_masks: bool = True
     camera: CameraRanges = CameraRanges()
     scene: SceneConfig = SceneConfig()
 
@@ -43,7 +45,8 @@ class TabletopJob:
         require(1 <= self.scenes <= 10_000_000, "scenes", "a scene count in [1, 10000000]", self.scenes)
         require(0 <= self.seed < 2**63, "seed", "a non-negative integer", self.seed)
         require(1 <= self.views_per_scene <= 100, "views_per_scene", "an integer in [1, 100]", self.views_per_scene)
-        require(self.split.isidentifier(), "split", "a folder name such as 'train' or 'test'", self.split)
+        require(self.split.isidentifier() and self.split != "models", "split",
+                "a folder name such as 'train' or 'test' (not 'models', the models' folder)", self.split)
 
     @property
     def items(self) -> int:

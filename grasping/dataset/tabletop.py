@@ -11,33 +11,22 @@ from __future__ import annotations
 import numpy as np
 
 from grasping.dataset import bop
+from grasping.dataset.models import item_scene, model_files, obj_id
 from grasping.dataset.spec import TabletopJob
 from graspchain.io import dumps_json
 from sim.camera import decode_segmentation
 from sim.depth_sensor import PRESETS as CAMERA_PRESETS
-from sim.scene import build_scene, object_pose_labels, sample_scene, sample_view, settle
+from sim.scene import build_scene, object_pose_labels, sample_view, settle
 from sim.world import World
 
-__all__ = ["TabletopJob", "make_item", "render_scene"]
-
-PROCEDURAL_ID_BASE = 1000
-
-
-def _obj_id(spec_name: str, k: int) -> int:
-    """BOP obj_id: 1-based index of a preset in the sorted preset list, or 1000 + k for a
-    procedural object (k = its index in the scene; its geometry is in scene_labels.json)."""
-    from sim.objects import names
-
-    presets = names()
-    return presets.index(spec_name) + 1 if spec_name in presets else PROCEDURAL_ID_BASE + k
+__all__ = ["TabletopJob", "make_item", "render_scene", "root_files"]
 
 
 def render_scene(world: World, spec: TabletopJob, index: int):
     """Build scene ``index`` of ``spec`` in ``world``; yield ``(view, preset, frame, noisy depth,
     labels, scene)`` for each view."""
-    rng = np.random.default_rng([spec.seed, index])
     world.reconnect(seed=index)  # a fresh client per scene: flat memory over long jobs
-    scene = sample_scene(spec.scene, rng, world.config.table)
+    rng, scene = item_scene(spec, index, world.config.table)
     bodies = build_scene(world, scene)
     settle(world, spec.scene.settle_s)
     labels = [object_pose_labels(world, body, obj.spec) for body, obj in zip(bodies, scene.objects)]
@@ -51,20 +40,13 @@ def render_scene(world: World, spec: TabletopJob, index: int):
         yield view, preset, camera, frame, depth, bodies, labels, scene
 
 
-def _full_mask(world: World, camera, body: int, bodies: list[int], light) -> np.ndarray:
-    """Silhouette of ``body`` alone: the others are moved far away, rendered, and put back."""
-    b = world.bullet
-    saved = {o: b.getBasePositionAndOrientation(o) for o in bodies if o != body}
-    for o in saved:
-        b.resetBasePositionAndOrientation(o, [100.0 + o, 100.0, 0.0], [0, 0, 0, 1])
-    uid, _ = decode_segmentation(camera.render(b, light).seg)
-    for o, (pos, orn) in saved.items():
-        b.resetBasePositionAndOrientation(o, pos, orn)
-    return uid == body
-
-
 def make_item(spec: TabletopJob, index: int, world: World) -> dict[str, bytes]:
-    """All files of scene ``index`` as ``{relative path: bytes}``."""
+    """All files of scene ``index`` as ``{relative path: bytes}``.
+
+    The full silhouette of each instance (``mask/``, ``bbox_obj``, ``px_count_all``,
+    ``visib_fract``) is drawn from its model's geometry at its ground-truth pose
+    (:func:`bop.silhouette`), not rendered; the visible part is the rendered segmentation, and
+    counts as silhouette too where the two differ at an edge. ``full_masks = false`` skips it."""
     files: dict[str, bytes] = {}
     cams, gts, infos, scene_labels = {}, {}, {}, {}
     for view, preset, camera, frame, depth, bodies, labels, scene in render_scene(world, spec, index):
@@ -75,15 +57,22 @@ def make_item(spec: TabletopJob, index: int, world: World) -> dict[str, bytes]:
         valid = depth > 0
         gts[key], infos[key], objs = [], [], []
         for k, (body, lab, obj) in enumerate(zip(bodies, labels, scene.objects)):
-            oid = _obj_id(obj.spec.name, k)
-            R_m2w = np.asarray(lab["R_m2w"]).reshape(3, 3)
-            gts[key].append(bop.gt_entry(oid, R_m2w, np.asarray(lab["position_m"]), camera.R, camera.t))
+            oid = obj_id(obj.spec, index, k)
+            R_m2c = camera.R @ np.asarray(lab["R_m2w"]).reshape(3, 3)
+            t_m2c = camera.R @ np.asarray(lab["position_m"]) + camera.t
+            gts[key].append(bop.gt_entry(oid, R_m2c, t_m2c))
             visib = uid == body
-            full = _full_mask(world, camera, body, bodies, scene.light) if spec.full_masks else None
-            infos[key].append(bop.gt_info_entry(visib, valid, full))
             files[f"mask_visib/{view:06d}_{k:06d}.png"] = bop.mask_png(visib)
-            if full is not None:
+            if spec.full_masks:
+                full, box, n_all = bop.silhouette(obj.spec.convex_parts(), R_m2c, t_m2c, intr.K, intr.width,
+                                                  intr.height)
+                extra = visib & ~full
+                full = full | extra
+                infos[key].append(bop.gt_info_entry(visib, valid, full, _grow(box, visib if extra.any() else None),
+                                                    n_all + int(extra.sum())))
                 files[f"mask/{view:06d}_{k:06d}.png"] = bop.mask_png(full)
+            else:
+                infos[key].append(bop.gt_info_entry(visib, valid))
             objs.append({"obj_id": oid, **lab})
         scene_labels[key] = {"camera_preset": preset, "objects": objs}
         files[f"rgb/{view:06d}.png"] = bop.rgb_png(frame.rgb)
@@ -93,3 +82,24 @@ def make_item(spec: TabletopJob, index: int, world: World) -> dict[str, bytes]:
     files["scene_gt_info.json"] = dumps_json(infos).encode()
     files["scene_labels.json"] = dumps_json(scene_labels).encode()
     return files
+
+
+def _grow(box: list[int], mask: np.ndarray | None) -> list[int]:
+    """``box`` [x, y, w, h] grown to cover ``mask`` too (unchanged without one)."""
+    other = bop.bbox(mask) if mask is not None else [-1, -1, 0, 0]
+    if other[2] == 0:
+        return box
+    if box[2] == 0:
+        return other
+    x0, y0 = min(box[0], other[0]), min(box[1], other[1])
+    x1, y1 = max(box[0] + box[2], other[0] + other[2]), max(box[1] + box[3], other[1] + other[3])
+    return [x0, y0, x1 - x0, y1 - y0]
+
+
+def root_files(spec: TabletopJob) -> dict[str, bytes]:
+    """The dataset root's files: ``camera.json`` (the first camera preset of the spec; each
+    view's own camera is in its scene's ``scene_camera.json``, which is authoritative) and the
+    models (:func:`grasping.dataset.models.model_files`)."""
+    intr = CAMERA_PRESETS[spec.camera.presets[0]].intrinsics
+    return {"camera.json": dumps_json(bop.root_camera(intr.K, intr.width, intr.height)).encode(),
+            **model_files(spec)}

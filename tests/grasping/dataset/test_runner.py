@@ -38,8 +38,78 @@ def test_layout_is_bop(reference):
     import json
 
     job = json.loads((out / "job.json").read_text())
-    assert job["status"] == "complete" and job["spec"]["name"] == "tabletop-small"
+    assert job["status"] == "complete" and job["spec"]["name"] == "tabletop-small" and job["format_version"] == 2
+    assert set(job["root_files"]) == {"camera.json", "models/models_info.json"} | {
+        p.relative_to(out).as_posix() for p in (out / "models").glob("obj_*.ply")}
     assert set(job["packages"]) >= {"graspchain", "pybullet", "numpy"}
+
+
+def _read_ply(path: Path):
+    """Vertices (n, 3) and triangles (m, 3) of a binary little-endian PLY with float x, y, z
+    vertices and uchar-counted int faces (the PLY format as BOP models use it)."""
+    import numpy as np
+
+    data = path.read_bytes()
+    head, body = data.split(b"end_header\n", 1)
+    lines = head.decode("ascii").splitlines()
+    assert lines[0] == "ply" and lines[1] == "format binary_little_endian 1.0"
+    n = int(next(x for x in lines if x.startswith("element vertex")).split()[-1])
+    m = int(next(x for x in lines if x.startswith("element face")).split()[-1])
+    vertex_props = [x.split()[-1] for x in lines if x.startswith("property float")]
+    assert vertex_props[:3] == ["x", "y", "z"]
+    v = np.frombuffer(body, "<f4", count=n * len(vertex_props)).reshape(n, -1)[:, :3]
+    faces = np.frombuffer(body[4 * n * len(vertex_props):], dtype=[("n", "u1"), ("i", "<i4", (3,))], count=m)
+    assert (faces["n"] == 3).all()
+    return v.astype(float), faces["i"]
+
+
+def test_a_bop_reader_reads_the_dataset(reference):
+    """Read the job's output as the BOP format's documentation describes it (docs/
+    bop_datasets_format.md of bop_toolkit): root camera.json, models/ with models_info.json,
+    per scene scene_camera/scene_gt/scene_gt_info and the masks; models project onto their masks."""
+    import json
+
+    import cv2
+    import numpy as np
+
+    out, _ = reference
+    cam = json.loads((out / "camera.json").read_text())
+    assert set(cam) == {"cx", "cy", "depth_scale", "fx", "fy", "height", "width"}
+    info = {int(k): v for k, v in json.loads((out / "models" / "models_info.json").read_text()).items()}
+    seen_ids = {}
+    for scene in sorted((out / "train").iterdir()):
+        cams = json.loads((scene / "scene_camera.json").read_text())
+        gts = json.loads((scene / "scene_gt.json").read_text())
+        infos = json.loads((scene / "scene_gt_info.json").read_text())
+        labels = json.loads((scene / "scene_labels.json").read_text())
+        for im_id, gt in gts.items():
+            K = np.reshape(cams[im_id]["cam_K"], (3, 3))
+            depth = cv2.imread(str(scene / "depth" / f"{int(im_id):06d}.png"), cv2.IMREAD_UNCHANGED)
+            assert depth.dtype == np.uint16 and depth.shape == (cams[im_id]["height"], cams[im_id]["width"])
+            for gt_id, (g, gi, lab) in enumerate(zip(gt, infos[im_id], labels[im_id]["objects"])):
+                assert set(gi) == {"bbox_obj", "bbox_visib", "px_count_all", "px_count_valid", "px_count_visib",
+                                   "visib_fract"}
+                assert set(info[g["obj_id"]]) == {"diameter", "min_x", "min_y", "min_z", "size_x", "size_y", "size_z"}
+                # one obj_id, one model: the same geometry labels wherever the id appears
+                key = json.dumps({k: v for k, v in lab.items() if k in ("class", "height_m", "size_m", "length_m",
+                                                                         "radius_profile_m")}, sort_keys=True)
+                assert seen_ids.setdefault(g["obj_id"], key) == key
+                mask = cv2.imread(str(scene / "mask" / f"{int(im_id):06d}_{gt_id:06d}.png"), 0) > 0
+                visib = cv2.imread(str(scene / "mask_visib" / f"{int(im_id):06d}_{gt_id:06d}.png"), 0) > 0
+                assert visib.sum() == gi["px_count_visib"] and not (visib & ~mask).any()
+                assert gi["px_count_valid"] == (mask & (depth > 0)).sum()
+                assert gi["visib_fract"] == pytest.approx(gi["px_count_visib"] / gi["px_count_all"], abs=1e-6)
+                v, _ = _read_ply(out / "models" / f"obj_{g['obj_id']:06d}.ply")  # mm
+                np.testing.assert_allclose(v.max(0) - v.min(0), [info[g["obj_id"]][f"size_{a}"] for a in "xyz"],
+                                           atol=1e-3)
+                p = v @ np.reshape(g["cam_R_m2c"], (3, 3)).T + g["cam_t_m2c"]  # model (mm) to camera (mm)
+                uv = np.round(p[:, :2] / p[:, 2:] * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]).astype(int)
+                x, y, w, h = gi["bbox_obj"]
+                assert (uv.min(0) >= [x - 1, y - 1]).all() and (uv.max(0) <= [x + w, y + h]).all()
+                ok = (uv[:, 0] >= 0) & (uv[:, 0] < mask.shape[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < mask.shape[0])
+                near = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+                assert ok.any() and near[uv[ok, 1], uv[ok, 0]].all()  # every model vertex lands on its mask
+    assert set(seen_ids) == set(info)
 
 
 def test_kill_and_resume_is_byte_identical(reference, tmp_path):
@@ -154,7 +224,7 @@ def test_resume_verifies_file_contents_and_remakes_what_differs(reference, tmp_p
 
 
 @pytest.mark.parametrize("text, needle", [
-    ('{"format": "graspchain-dataset", "format_version": 1, "spec": "x", "spec_sha256": "0"}', "another job's"),
+    ('{"format": "graspchain-dataset", "format_version": 2, "spec": "x", "spec_sha256": "0"}', "another job's"),
     ('{"format": "graspchain-dataset", "format_version": 7}', "format_version 7"),
     ('["graspchain-dataset"]', "not a graspchain dataset"),
     ("[" * 100_000, "too deeply"),
