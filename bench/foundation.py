@@ -76,7 +76,7 @@ def reference_inputs(spec, index: int) -> dict:
     position, yaw and colour; the camera's eye, target and up vector (world, m) and vertical
     field of view (degrees)."""
     rng = np.random.default_rng([spec.seed, index])
-    scene = sample_scene(spec.scene, rng, TableConfig())
+    scene = sample_scene(spec.scene, rng, TableConfig(), spec.light)
     objects = []
     for obj in scene.objects:
         s = obj.spec

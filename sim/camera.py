@@ -97,6 +97,27 @@ class Light:
     shadow: bool = False
 
 
+@dataclass(frozen=True)
+class Exposure:
+    """The camera's exposure applied to a rendered 8-bit RGB image: each channel ``x`` in [0, 1]
+    becomes ``clip(gain * x, 0, 1) ** gamma`` (rounded back to 8 bits). A uniform darkening
+    (a shadow) stays uniform across the channels under it: ``(s x)^g = s^g x^g``."""
+
+    gain: float = 1.0
+    gamma: float = 1.0
+
+    def __post_init__(self) -> None:
+        require(0 < self.gain <= 10, "gain", "a gain in (0, 10]", self.gain)
+        require(0 < self.gamma <= 10, "gamma", "a gamma in (0, 10]", self.gamma)
+
+    def apply(self, rgb: np.ndarray) -> np.ndarray:
+        """``rgb`` (H, W, 3) uint8 -> (H, W, 3) uint8; the input itself when gain and gamma are 1."""
+        if self.gain == 1.0 and self.gamma == 1.0:
+            return rgb
+        lut = np.clip(self.gain * np.arange(256) / 255.0, 0.0, 1.0) ** self.gamma
+        return np.round(255.0 * lut).astype(np.uint8)[rgb]
+
+
 @dataclass
 class Frame:
     """One rendered view: ``rgb`` (H, W, 3) uint8, ``depth`` (H, W) float32 metres (0 = no

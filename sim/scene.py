@@ -1,4 +1,4 @@
-"""Randomised table scenes: objects, colours, textures, light and camera, sampled from a seed.
+"""Randomised table scenes: objects, colours, textures, light, exposure and camera, sampled from a seed.
 
 :func:`sample_scene` draws a :class:`Scene` (a plain description) from a
 :class:`SceneConfig` and a generator; :func:`build_scene` creates it in a :class:`~sim.world.World`
@@ -14,7 +14,7 @@ import numpy as np
 
 from graspchain.config import require
 from sim import objects as objreg
-from sim.camera import Camera, Light, orbit_pose  # noqa: F401  (Camera: returned by sample_view)
+from sim.camera import Camera, Exposure, Light, orbit_pose  # noqa: F401  (Camera: returned by sample_view)
 from sim.depth_sensor import PRESETS as CAMERA_PRESETS
 from sim.objects.base import ObjectSpec, base_pose
 from sim.textures import VARIANTS, texture_path
@@ -87,6 +87,72 @@ class SceneConfig:
         require(0 <= self.settle_s <= 5, "settle_s", "a duration in [0, 5] s", self.settle_s)
 
 
+def _range(value, low: float, high: float) -> bool:
+    return len(value) == 2 and low <= value[0] <= value[1] <= high
+
+
+@dataclass(frozen=True)
+class LightRanges:
+    """Light and exposure sampling, one draw per scene (a ``[v, v]`` range fixes a value).
+
+    - direction (towards the light): ``elevation_deg`` above the table plane, ``azimuth_deg``
+      about world z, both uniform (15 deg is a low sun: long shadows);
+    - colour: each channel ``1 - tint * u`` with ``u`` uniform in [0, 1] (0: white light);
+    - TinyRenderer's ``ambient``, ``diffuse`` and ``specular`` coefficients, uniform;
+    - shadows, with probability ``shadow_probability``;
+    - exposure: ``gain`` and ``gamma`` uniform (:class:`sim.camera.Exposure`).
+
+    ``legacy = true`` ignores all of these and draws the light of the datasets made before
+    issue 22 (a near-overhead direction, ambient 0.45–0.7, diffuse 0.3–0.6, specular 0–0.1,
+    white, no shadows, no exposure change) with the same random draws, so an old spec plus
+    ``[light] legacy = true`` makes the old bytes.
+    """
+
+    legacy: bool = False
+    elevation_deg: tuple[float, float] = (15.0, 90.0)
+    azimuth_deg: tuple[float, float] = (-180.0, 180.0)
+    tint: float = 0.15
+    ambient: tuple[float, float] = (0.3, 0.7)
+    diffuse: tuple[float, float] = (0.3, 0.7)
+    specular: tuple[float, float] = (0.0, 0.3)
+    shadow_probability: float = 0.8
+    gain: tuple[float, float] = (0.75, 1.25)
+    gamma: tuple[float, float] = (0.9, 1.1)
+
+    def __post_init__(self) -> None:
+        require(_range(self.elevation_deg, 5, 90), "elevation_deg", "[low, high] within 5–90 degrees",
+                list(self.elevation_deg))
+        require(_range(self.azimuth_deg, -360, 360), "azimuth_deg", "[low, high] within -360–360 degrees",
+                list(self.azimuth_deg))
+        require(0 <= self.tint <= 0.8, "tint", "a tint in [0, 0.8]", self.tint)
+        for name in ("ambient", "diffuse", "specular"):
+            require(_range(getattr(self, name), 0, 1.5), name, "[low, high] within 0–1.5", list(getattr(self, name)))
+        require(0 <= self.shadow_probability <= 1, "shadow_probability", "a probability", self.shadow_probability)
+        require(_range(self.gain, 0.2, 4), "gain", "[low, high] within 0.2–4", list(self.gain))
+        require(_range(self.gamma, 0.4, 2.5), "gamma", "[low, high] within 0.4–2.5", list(self.gamma))
+
+
+LEGACY_LIGHT = LightRanges(legacy=True)
+
+
+def sample_light(ranges: LightRanges, rng: np.random.Generator) -> tuple[Light, Exposure]:
+    """Draw one scene's light and exposure."""
+    if ranges.legacy:
+        d = rng.normal(size=3)
+        d[2] = abs(d[2]) + 0.8
+        return Light(direction=tuple(float(v) for v in d / np.linalg.norm(d)),
+                     ambient=float(rng.uniform(0.45, 0.7)), diffuse=float(rng.uniform(0.3, 0.6)),
+                     specular=float(rng.uniform(0.0, 0.1))), Exposure()
+    el = np.radians(rng.uniform(*ranges.elevation_deg))
+    az = np.radians(rng.uniform(*ranges.azimuth_deg))
+    direction = (float(np.cos(el) * np.cos(az)), float(np.cos(el) * np.sin(az)), float(np.sin(el)))
+    color = tuple(float(1.0 - ranges.tint * u) for u in rng.uniform(size=3))
+    light = Light(direction=direction, color=color, ambient=float(rng.uniform(*ranges.ambient)),
+                  diffuse=float(rng.uniform(*ranges.diffuse)), specular=float(rng.uniform(*ranges.specular)),
+                  shadow=bool(rng.random() < ranges.shadow_probability))
+    return light, Exposure(gain=float(rng.uniform(*ranges.gain)), gamma=float(rng.uniform(*ranges.gamma)))
+
+
 @dataclass(frozen=True)
 class PlacedObject:
     spec: ObjectSpec
@@ -102,6 +168,7 @@ class Scene:
     table_rgba: tuple[float, float, float, float]
     table_texture: str | None
     light: Light
+    exposure: Exposure = Exposure()
     seed_entropy: tuple[int, ...] = field(default=())
 
 
@@ -131,8 +198,10 @@ def _place(spec: ObjectSpec, rng: np.random.Generator, config: SceneConfig, take
     return None
 
 
-def sample_scene(config: SceneConfig, rng: np.random.Generator, table=None) -> Scene:
-    """Draw a scene description (nothing is simulated yet)."""
+def sample_scene(config: SceneConfig, rng: np.random.Generator, table=None,
+                 light: LightRanges = LEGACY_LIGHT) -> Scene:
+    """Draw a scene description (nothing is simulated yet); its light and exposure from
+    ``light`` (the pre-issue-22 light unless given)."""
     from sim.world import TableConfig
 
     table = table or TableConfig()
@@ -160,12 +229,8 @@ def sample_scene(config: SceneConfig, rng: np.random.Generator, table=None) -> S
     table_texture = None
     if config.textures and rng.random() < 0.5:
         table_texture = f"{rng.choice(['wood', 'speckle'])}:{int(rng.integers(VARIANTS))}"
-    d = rng.normal(size=3)
-    d[2] = abs(d[2]) + 0.8
-    light = Light(direction=tuple(float(v) for v in d / np.linalg.norm(d)),
-                  ambient=float(rng.uniform(0.45, 0.7)), diffuse=float(rng.uniform(0.3, 0.6)),
-                  specular=float(rng.uniform(0.0, 0.1)))
-    return Scene(tuple(placed), table_rgba, table_texture, light)
+    lamp, exposure = sample_light(light, rng)
+    return Scene(tuple(placed), table_rgba, table_texture, lamp, exposure)
 
 
 def _texture_id(world: World, name: str, cache: dict) -> int:

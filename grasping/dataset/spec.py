@@ -13,7 +13,7 @@ from pathlib import Path
 
 from graspchain.config import from_mapping, read_toml, require
 from graspchain.errors import FieldError
-from sim.scene import CameraRanges, SceneConfig
+from sim.scene import CameraRanges, LightRanges, SceneConfig
 
 # kind -> "module:SpecClass"; the module also defines ``make_item(spec, index, ctx) -> dict[str, bytes]``
 KINDS: dict[str, str] = {
@@ -36,6 +36,7 @@ class TabletopJob:
     full_masks: bool = False
     camera: CameraRanges = CameraRanges()
     scene: SceneConfig = SceneConfig()
+    light: LightRanges = LightRanges()  # randomised, shadows on in 80 % of scenes
 
     def __post_init__(self) -> None:
         require(self.kind == "tabletop", "kind", "'tabletop'", self.kind)

@@ -8,6 +8,8 @@ resumable item by item.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from grasping.dataset import bop
@@ -37,13 +39,14 @@ def render_scene(world: World, spec: TabletopJob, index: int):
     labels, scene)`` for each view."""
     rng = np.random.default_rng([spec.seed, index])
     world.reconnect(seed=index)  # a fresh client per scene: flat memory over long jobs
-    scene = sample_scene(spec.scene, rng, world.config.table)
+    scene = sample_scene(spec.scene, rng, world.config.table, spec.light)
     bodies = build_scene(world, scene)
     settle(world, spec.scene.settle_s)
     labels = [object_pose_labels(world, body, obj.spec) for body, obj in zip(bodies, scene.objects)]
     for view in range(spec.views_per_scene):
         preset, camera = sample_view(spec.camera, rng, scene)
         frame = camera.render(world.bullet, scene.light)
+        frame = dataclasses.replace(frame, rgb=scene.exposure.apply(frame.rgb))
         noise = CAMERA_PRESETS[preset].noise
         if not spec.camera.noise:
             noise = type(noise)(**{**noise.__dict__, "enabled": False})
