@@ -78,7 +78,8 @@ def colour_mask(rgb: np.ndarray, table_px: np.ndarray, candidates: np.ndarray) -
     dist_b = np.sqrt(dr * dr + dg * dg)
     tol_b = max(BRIGHT_MARGIN, BRIGHT_SIGMAS * b_spread)
     off = (dist_b > max(CHROMA_GREY, CHROMA_SIGMAS * spread)) & (dist_b > CHROMA_MIN * bright)
-    off |= np.abs(bright - b0) > tol_b * b0
+    # darker with the table's chromaticity is the table in a shadow (it dims all channels alike)
+    off |= bright - b0 > tol_b * b0
     return off & candidates
 
 
