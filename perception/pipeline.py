@@ -1,7 +1,8 @@
 """``analyse(rgb, depth, K, R=None, t=None) -> Analysis``: one RGBD image to objects and geometry.
 
 Stages: back-projection (:mod:`perception.pointcloud`), table plane and noise model
-(:mod:`perception.plane`), instances (:mod:`perception.instances`), class
+(:mod:`perception.plane`), instances (:mod:`perception.instances`), the RGB/depth registration
+check (:mod:`perception.alignment`: a line in ``warnings``), class
 (:mod:`perception.classify`), then geometry (:mod:`perception.bottle`,
 :mod:`perception.sheet`). Each object is a validated :mod:`perception.observations` dataclass
 (:class:`~perception.observations.Bottle`, :class:`~perception.observations.Sheet`,
@@ -24,6 +25,7 @@ import cv2
 import numpy as np
 
 from graspchain.errors import FieldError, InputError
+from perception.alignment import misalignment_warning
 from perception.bottle import fit_revolution, grasp_point, smooth_profile
 from perception.classify import SHEET_MAX_HEIGHT_M, classify, is_round, neck_ratio
 from perception.instances import Segmentation, segment
@@ -64,6 +66,7 @@ class Analysis:
     K: np.ndarray
     R: np.ndarray | None
     t: np.ndarray | None
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def objects(self) -> list[Observation]:
@@ -71,7 +74,11 @@ class Analysis:
         return [d.observation for d in self.detections]
 
     def to_json(self) -> dict:
-        return {"frame": self.frame, "objects": [d.observation.to_json() for d in self.detections]}
+        """``{"frame", "objects"}``, plus ``"warnings"`` (one line each) only when there are any."""
+        out = {"frame": self.frame, "objects": [d.observation.to_json() for d in self.detections]}
+        if self.warnings:
+            out["warnings"] = list(self.warnings)
+        return out
 
     def to_pixels(self, points_out: np.ndarray) -> np.ndarray:
         """Pixel coordinates (n, 2) of output-frame points (n, 3)."""
@@ -154,6 +161,9 @@ def analyse(rgb, depth, K, R=None, t=None, seed: int = 0) -> Analysis:
 
     seg = segment(rgb, depth_f, h_f, xy_of, plane)
     analysis = Analysis("world" if world else "camera", [], plane, table, seg, K, R, t)
+    warning = misalignment_warning(rgb, seg.raised)
+    if warning:
+        analysis.warnings.append(warning)
     scene = _Scene(depth=depth, valid=depth > 0, rays_tab=rays_tab, ray_len=ray_lengths(K, W, H),
                    cam_tab=cam_tab, plane=plane, table=table, seg=seg, K=K, world=world, analysis=analysis)
     flat = seg.labels.ravel()
