@@ -8,9 +8,11 @@ Why this works on table scenes: objects rest on the table with gaps between thei
 so two objects that touch in the image overlap only by occlusion, which leaves a depth jump of
 at least the gap along the viewing ray; two pieces of one object seen around an occluder either
 project onto touching footprints or face each other across the nearer occluder in the image. The table's colour is modelled as one chromaticity (its
-textures and the white light only change brightness) and a brightness range; a pixel differs
-from it when its chromaticity is off by more than the table's own spread, or its brightness is
-outside the range.
+textures and the light only change brightness) and a brightness range; a pixel differs
+from it when its chromaticity is off by more than the table's own spread, or it is brighter than
+the range. A pixel darker than the range with the table's chromaticity is the table in a shadow:
+a shadow takes away the direct light, which dims all channels alike (and an exposure gain or
+gamma keeps a uniform dimming uniform), while a sheet has its own albedo.
 """
 
 from __future__ import annotations

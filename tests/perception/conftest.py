@@ -41,9 +41,10 @@ class Rendered:
 
 def render_scene(objects, distance=0.8, elevation_deg=50.0, azimuth_deg=10.0, target=(0.0, 0.0, 0.0),
                  preset="realsense-d435", noise=True, seed=0, table_rgba=(0.62, 0.5, 0.38, 1.0),
-                 R=None, t=None) -> Rendered:
+                 R=None, t=None, light=None) -> Rendered:
     """``objects``: list of ``(spec, (x, y), yaw, rgba)``; a camera on an orbit about ``target``
-    unless ``R``, ``t`` are given."""
+    unless ``R``, ``t`` are given; ``light`` a :class:`sim.camera.Light` (default: the shadowless
+    default light)."""
     from grasping.dataset import bop
     from sim.camera import Camera, Light, decode_segmentation, orbit_pose
     from sim.depth_sensor import PRESETS
@@ -59,7 +60,7 @@ def render_scene(objects, distance=0.8, elevation_deg=50.0, azimuth_deg=10.0, ta
         if R is None:
             R, t = orbit_pose(np.asarray(target), distance, np.radians(elevation_deg), np.radians(azimuth_deg))
         camera = Camera(cam_preset.intrinsics, np.asarray(R), np.asarray(t))
-        frame = camera.render(b, Light())
+        frame = camera.render(b, light or Light())
         uid, _ = decode_segmentation(frame.seg)
         noise_model = cam_preset.noise
         if not noise:

@@ -52,6 +52,29 @@ def test_camera_frame_without_extrinsics_agrees_with_the_world_frame(pair):
     np.testing.assert_allclose(cs["size_m"][:2], ws["size_m"][:2], atol=0.001)
 
 
+def test_shadows_of_a_bottle_and_a_box_under_a_low_sun_are_no_sheets(render):
+    from sim.camera import Light
+    from sim.objects import get
+
+    # a low (20 deg), dim, tinted, specular sun: long shadows (without the shadow test they join
+    # the bottle's instance, which then is no bottle)
+    el, az = np.radians(20.0), np.radians(160.0)
+    sun = Light(direction=(np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)), color=(1.0, 0.85, 0.7),
+                ambient=0.3, diffuse=0.45, specular=0.5, shadow=True)
+    objs = [(get("bottle-b"), (-0.06, 0.04), 0.0, (0.9, 0.4, 0.3, 1.0)),
+            (get("food-box"), (0.08, 0.06), 0.4, (0.3, 0.5, 0.8, 1.0))]
+    scene = render(objs, distance=0.9, elevation_deg=50.0, azimuth_deg=10.0, seed=11, light=sun)
+    classes = sorted(o["class"] for o in perceive(scene.rgb, scene.depth, scene.K, scene.R, scene.t)["objects"])
+    assert "sheet" not in classes and classes == ["bottle", "other"]
+
+
+def test_rgb_shifted_against_the_depth_is_reported(pair):
+    shifted = np.roll(pair.rgb, (0, 5), axis=(0, 1))
+    out = perceive(shifted, pair.depth, pair.K, pair.R, pair.t)
+    assert len(out["warnings"]) == 1 and "(+5, +0) px" in out["warnings"][0]
+    assert "warnings" not in perceive(pair.rgb, pair.depth, pair.K, pair.R, pair.t)
+
+
 def test_empty_table_gives_no_objects(render):
     scene = render([], distance=0.8, elevation_deg=50.0, seed=8)
     assert perceive(scene.rgb, scene.depth, scene.K, scene.R, scene.t) == {"frame": "world", "objects": []}

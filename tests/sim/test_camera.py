@@ -65,3 +65,14 @@ def test_mask_decoding_on_a_rendered_multilink_body(world):
     uid, link = _camera().render(b).instance_ids()
     assert set(np.unique(link[uid == body])) == {-1, 0}
     assert (uid == world.table_id).any() and (uid == world.floor_id).any()
+
+
+def test_exposure_scales_clips_and_keeps_a_uniform_dimming_uniform():
+    from sim.camera import Exposure
+
+    rgb = np.array([[[100, 50, 200], [50, 25, 100]]], np.uint8)  # a colour and the same at half light
+    assert Exposure().apply(rgb) is rgb
+    out = Exposure(gain=1.5, gamma=0.8).apply(rgb).astype(float)
+    assert out[0, 0, 2] == 255  # 1.5 * 200 clipped
+    ratio = out[0, 1, :2] / out[0, 0, :2]
+    np.testing.assert_allclose(ratio, 0.5 ** 0.8, atol=0.01)

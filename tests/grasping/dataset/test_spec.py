@@ -14,6 +14,14 @@ def test_shipped_specs_load(name):
     assert isinstance(spec, TabletopJob) and spec.scenes in (4, 1000)
 
 
+def test_perception_specs_light():
+    """The benchmark's three light conditions: the old light, shadows always, a low sun."""
+    none, shadows, low = (load_job(ROOT / "datasets" / f"perception-bench{s}.toml") for s in ("", "-shadows", "-lowsun"))
+    assert none.light.legacy and not shadows.light.legacy and shadows.light.shadow_probability == 1.0
+    assert low.light.elevation_deg == (15.0, 30.0) and low.light.shadow_probability == 1.0
+    assert len({none.seed, shadows.seed, low.seed, load_job(ROOT / "datasets" / "perception-dev.toml").seed}) == 4
+
+
 @pytest.mark.parametrize("text, field", [
     ('name = "x"\nscenes = 3\n', "kind"),
     ('kind = "tabletop"\nscenes = 3\n', "name"),
@@ -27,6 +35,9 @@ def test_shipped_specs_load(name):
     ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\nazimuth_deg = [-1e299, 1e299]\n', "camera.azimuth_deg"),
     ('kind = "tabletop"\nname = "x"\nscenes = 3\n[camera]\nroll_deg = [0, 720]\n', "camera.roll_deg"),
     ('kind = "tabletop"\nname = "x"\nscenes = 3\n[scene]\nsettle_s = nan\n', "scene.settle_s"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[light]\nelevation_deg = [0, 30]\n', "light.elevation_deg"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[light]\nshadow_probability = 2\n', "light.shadow_probability"),
+    ('kind = "tabletop"\nname = "x"\nscenes = 3\n[light]\nsun = 1\n', "light.sun"),
 ])
 def test_bad_fields_are_named(tmp_path, text, field):
     path = tmp_path / "job.toml"
