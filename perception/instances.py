@@ -12,7 +12,9 @@ textures and the light only change brightness) and a brightness range; a pixel d
 from it when its chromaticity is off by more than the table's own spread, or it is brighter than
 the range. A pixel darker than the range with the table's chromaticity is the table in a shadow:
 a shadow takes away the direct light, which dims all channels alike (and an exposure gain or
-gamma keeps a uniform dimming uniform), while a sheet has its own albedo.
+gamma keeps a uniform dimming uniform), while a sheet has its own albedo. Such a dark region still
+counts when its median height is clearly above the table (a dark sheet of the table's hue, thick
+enough for the depth to tell; a shadow has no height).
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ MIN_HOLE_PIXELS = 30
 HOLE_CHROMA = 0.03  # chromaticity distance (r, g over r + g + b)
 HOLE_SHARE = 0.2  # least share of a hole's border along the instance (the far floor beyond the range: 0.1)
 GRID_M = 0.004
+DARK_MIN_M = 0.0005  # a shadow-like region this far above the table (median) is a sheet
+DARK_SIGMAS = 4.0
 
 
 @dataclass
@@ -81,8 +85,30 @@ def colour_mask(rgb: np.ndarray, table_px: np.ndarray, candidates: np.ndarray) -
     tol_b = max(BRIGHT_MARGIN, BRIGHT_SIGMAS * b_spread)
     off = (dist_b > max(CHROMA_GREY, CHROMA_SIGMAS * spread)) & (dist_b > CHROMA_MIN * bright)
     # darker with the table's chromaticity is the table in a shadow (it dims all channels alike)
+    dark = ~off & (b0 - bright > tol_b * b0)
     off |= bright - b0 > tol_b * b0
-    return off & candidates
+    return off & candidates, dark & candidates
+
+
+def raised_dark(dark: np.ndarray, h_f: np.ndarray, sigma_f: np.ndarray) -> np.ndarray:
+    """Regions of ``dark`` (shadow-like: darker, with the table's chromaticity) whose median
+    smoothed height is clearly above the table: a dark sheet of the table's hue, not a shadow."""
+    n, comp = cv2.connectedComponents(
+        cv2.morphologyEx(dark.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)), connectivity=4)
+    out = np.zeros(dark.shape, dtype=bool)
+    if n <= 1:
+        return out
+    flat = comp.ravel()
+    sizes = np.bincount(flat, minlength=n)
+    for c in np.flatnonzero(sizes >= MIN_PIXELS):
+        if c == 0:
+            continue
+        m = comp == c
+        # the 5x5 median correlates readings over about 25 pixels
+        se = 1.2533 * float(np.median(sigma_f[m])) * 5.0 / np.sqrt(sizes[c])
+        if float(np.median(h_f[m])) > max(DARK_MIN_M, DARK_SIGMAS * se):
+            out |= m
+    return out
 
 
 def depth_edges(depth_f: np.ndarray, sigma_f: np.ndarray) -> np.ndarray:
@@ -272,7 +298,8 @@ def segment(rgb: np.ndarray, depth_f: np.ndarray, h_f: np.ndarray, xy_of, plane:
     near_table = valid & (np.abs(h) <= thr)
     grown = cv2.dilate(raised.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     table_px = near_table & ~grown
-    colour = colour_mask(rgb, table_px, near_table)
+    colour, dark = colour_mask(rgb, table_px, near_table)
+    colour |= raised_dark(dark, h, sigma_f)
     # open and close together with the raised pixels: a one-pixel strip of colour along a raised
     # region (the side faces and far edges of a thick sheet) is part of it, not noise
     cand = cv2.morphologyEx((colour | raised).astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))

@@ -4,7 +4,7 @@ depth noise is found by its colour against the table."""
 import numpy as np
 import pytest
 
-from perception.instances import colour_mask
+from perception.instances import colour_mask, raised_dark
 from perception.observations import Bottle, Sheet
 from perception.pipeline import analyse
 
@@ -18,11 +18,24 @@ def test_colour_mask_ignores_texture_brightness_and_finds_other_chroma():
     img[40:50, 10:20] = (240, 240, 235)  # a white card
     table_px = np.ones((60, 80), bool)
     table_px[15:55, 5:55] = False
-    found = colour_mask(img, table_px, np.ones((60, 80), bool))
+    img[5:15, 60:75] = np.clip(table * shade[5:15, 60:75] * 0.55, 0, 255).astype(np.uint8)  # a shadow
+    found, dark = colour_mask(img, table_px, np.ones((60, 80), bool))
     assert found[20:30, 30:50].all() and found[40:50, 10:20].all()
     background = np.ones((60, 80), bool)
     background[20:30, 30:50] = background[40:50, 10:20] = False
     assert found[background].mean() < 0.002
+    assert dark[5:15, 60:75].mean() > 0.95 and not dark[20:30, 30:50].any()
+
+
+def test_a_dark_region_of_the_table_colour_is_a_sheet_only_when_raised():
+    dark = np.zeros((60, 80), bool)
+    dark[10:30, 10:30] = dark[35:55, 40:70] = True
+    rng = np.random.default_rng(1)
+    sigma = np.full((60, 80), 0.001)
+    h = rng.normal(0.0, 0.001, (60, 80))
+    h[10:30, 10:30] += 0.002  # a 2 mm sheet; the other region is a shadow on the table
+    out = raised_dark(dark, h, sigma)
+    assert out[10:30, 10:30].all() and not out[35:55, 40:70].any()
 
 
 @pytest.fixture(scope="module")
