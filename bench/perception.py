@@ -2,9 +2,15 @@
 
     python bench/perception.py [--data /work/data/perception-bench] [--limit N] [--process-runs 5]
                                [--plots docs/img] [--json]
+    python bench/perception.py --sets none=/work/data/perception-bench \
+        shadows=/work/data/perception-bench-shadows lowsun=/work/data/perception-bench-lowsun [--json]
 
 The data is a ``tabletop`` dataset made from ``datasets/perception-bench.toml`` (full masks on)
-with ``graspchain dataset generate``. Per scene, ``perception.pipeline.analyse`` runs on the RGB
+with ``graspchain dataset generate``. ``--sets NAME=FOLDER ...`` scores several sets, one per
+light condition (``datasets/perception-bench.toml``: the shadowless light of the datasets before
+issue 22; ``-shadows``: the default randomised light with shadows in every scene; ``-lowsun``: a
+low, dim, tinted, specular sun), and adds a ``conditions`` summary (precision, recall, grasp-radius
+error, latency per set) beside each set's full result. Per scene, ``perception.pipeline.analyse`` runs on the RGB
 image, the noisy depth and the camera (the extrinsics included); the ground truth
 (``scene_labels.json``, ``mask_visib``, ``mask``, ``scene_gt_info.json``) is read only here.
 
@@ -383,6 +389,30 @@ def plots(errs: dict, out: Path) -> list[str]:
     return [str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)]
 
 
+def summary(result: dict) -> dict:
+    """The per-condition line: precision, recall, grasp-radius error (mm) and in-process latency."""
+    radius = result["errors"].get("grasp_radius_mm", {}).get("ours", {})
+    return {"scenes": result["scenes"], "precision": result["precision"], "recall": result["recall"],
+            "grasp_radius_mm_median": radius.get("median"), "grasp_radius_mm_p90": radius.get("p90"),
+            "latency_ms_median": result["latency_in_process_ms"]["median"],
+            "latency_ms_p90": result["latency_in_process_ms"]["p90"],
+            "classification_accuracy": result["classification_accuracy"]}
+
+
+def compare_sets(sets: list[str], limit: int | None, progress: bool) -> dict:
+    """``{"conditions": {name: summary}, "results": {name: full result}}`` for ``NAME=FOLDER`` sets."""
+    out = {"conditions": {}, "results": {}, "core_share_before": core_share()}
+    for item in sets:
+        name, sep, folder = item.partition("=")
+        if not sep or not name:
+            raise SystemExit(f"--sets: expected NAME=FOLDER, got {item!r}")
+        result, _ = evaluate(Path(folder), limit, progress)
+        out["results"][name] = result
+        out["conditions"][name] = summary(result)
+    out["core_share_after"] = core_share()
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", type=Path, default=Path("/work/data/perception-bench"))
@@ -392,8 +422,14 @@ def main(argv=None) -> int:
     parser.add_argument("--stages", type=int, default=0, help="time numpy vs open3d stages on N scenes")
     parser.add_argument("--without-extrinsics", action="store_true",
                         help="run perception without the camera pose (outputs scored after the true transform)")
+    parser.add_argument("--sets", nargs="+", default=None, metavar="NAME=FOLDER",
+                        help="score these sets, one per light condition (instead of --data)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
+    if args.sets:
+        result = compare_sets(args.sets, args.limit, progress=not args.json)
+        print(json.dumps(result, sort_keys=True) if args.json else json.dumps(result, indent=2, sort_keys=True))
+        return 0
     share = core_share()
     result, errs = evaluate(args.data, args.limit, progress=not args.json, extrinsics=not args.without_extrinsics)
     result["core_share_before_after"] = [share, core_share()]
