@@ -48,7 +48,7 @@ def item_scene(spec, index: int, table=None) -> tuple[np.random.Generator, Scene
     """The generator of scene ``index`` of the job ``spec`` and the scene drawn from it first
     (the generator then draws the views)."""
     rng = np.random.default_rng([spec.seed, index])
-    return rng, sample_scene(spec.scene, rng, table)
+    return rng, sample_scene(spec.scene, rng, table, spec.light)
 
 
 def dataset_models(spec) -> dict[int, ObjectSpec]:

@@ -8,6 +8,8 @@ resumable item by item.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from grasping.dataset import bop
@@ -33,6 +35,7 @@ def render_scene(world: World, spec: TabletopJob, index: int):
     for view in range(spec.views_per_scene):
         preset, camera = sample_view(spec.camera, rng, scene)
         frame = camera.render(world.bullet, scene.light)
+        frame = dataclasses.replace(frame, rgb=scene.exposure.apply(frame.rgb))
         noise = CAMERA_PRESETS[preset].noise
         if not spec.camera.noise:
             noise = type(noise)(**{**noise.__dict__, "enabled": False})
