@@ -76,7 +76,8 @@ def reference_inputs(spec, index: int) -> dict:
     draws it (outside the timing): each object as a box ``(x, y, z)`` or a cylinder ``(radius,
     height)`` (bottles: their largest radius; cans and cups: their mean radius), with its mass,
     position, yaw and colour; the camera's eye, target and up vector (world, m) and vertical
-    field of view (degrees)."""
+    field of view (degrees); the scene's light (direction, colour, coefficients, shadows on or
+    off), so the reference renders what the job renders."""
     rng = np.random.default_rng([spec.seed, index])
     scene = sample_scene(spec.scene, rng, TableConfig(), spec.light)
     objects = []
@@ -92,9 +93,13 @@ def reference_inputs(spec, index: int) -> dict:
     _, camera = sample_view(spec.camera, rng, scene)
     eye = camera.position
     intr = camera.intrinsics
+    light = scene.light
     return {"objects": objects, "eye": eye.tolist(), "target": (eye + camera.R[2]).tolist(),
             "up": (-camera.R[1]).tolist(), "fov_deg": float(np.degrees(2 * np.arctan(intr.height / (2 * intr.fy)))),
-            "size": (intr.width, intr.height)}
+            "size": (intr.width, intr.height),
+            "light": {"lightDirection": list(light.direction), "lightColor": list(light.color),
+                      "lightAmbientCoeff": light.ambient, "lightDiffuseCoeff": light.diffuse,
+                      "lightSpecularCoeff": light.specular, "shadow": int(light.shadow)}}
 
 
 def reference_scene(b: BulletClient, inputs: dict, out: Path) -> None:
@@ -125,7 +130,7 @@ def reference_scene(b: BulletClient, inputs: dict, out: Path) -> None:
     _, _, rgba, depth, _ = b.getCameraImage(
         width, height, viewMatrix=b.computeViewMatrix(inputs["eye"], inputs["target"], inputs["up"]),
         projectionMatrix=b.computeProjectionMatrixFOV(inputs["fov_deg"], width / height, near, far),
-        renderer=p.ER_TINY_RENDERER)
+        renderer=p.ER_TINY_RENDERER, **inputs["light"])
     d = np.asarray(depth, dtype=np.float64).reshape(height, width)
     z = far * near / (far - (far - near) * d)
     cv2.imwrite(str(out / "rgb.png"), np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, 2::-1])
