@@ -19,11 +19,6 @@ from typing import Any, Literal, Mapping, TypeVar, Union
 
 from graspchain.errors import MISSING, FieldError, InputError
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 T = TypeVar("T")
 
 
@@ -149,6 +144,11 @@ def from_mapping(cls: type[T], data: Mapping, *, source: str | None = None) -> T
 
 def read_toml(path: str | Path) -> dict:
     """Parse a TOML file; raise :class:`InputError` naming the file on any problem."""
+    if sys.version_info >= (3, 11):  # imported here: commands that read no TOML (infer) skip it
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
     path = Path(path)
     if not path.is_file():
         raise InputError("file not found (expected a TOML job spec)", source=str(path))
