@@ -175,3 +175,40 @@ def to_mapping(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: to_mapping(v) for k, v in obj.items()}
     return obj
+
+
+def _toml_value(value: Any, path: str) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not abs(value) < 1e300:
+            raise ValueError(f"{path}: a non-finite number has no TOML config form")  # programming error
+        return repr(value)  # the shortest text that parses back to the same float
+    if isinstance(value, str):
+        import json
+
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")  # a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v, f"{path}[{i}]") for i, v in enumerate(value)) + "]"
+    raise TypeError(f"{path}: no TOML form for {type(value).__name__}")  # programming error
+
+
+def dumps_toml(data: Mapping, _table: str = "") -> str:
+    """TOML text of a mapping of booleans, integers, finite floats, strings, lists and nested
+    mappings (as tables; ``None`` values are left out) that :func:`read_toml` parses back to
+    equal values: floats exactly, keys in the mapping's order."""
+    lines, tables = [], []
+    for key, value in data.items():
+        if value is None:
+            continue
+        if isinstance(value, Mapping):
+            tables.append((key, value))
+        else:
+            lines.append(f"{key} = {_toml_value(value, _table + key)}")
+    text = "\n".join(lines) + ("\n" if lines else "")
+    for key, value in tables:
+        name = f"{_table}{key}"
+        text += f"\n[{name}]\n" + dumps_toml(value, name + ".")
+    return text

@@ -310,8 +310,13 @@ FILLED: dict[str, FilledSpec] = _seed000()
 
 
 def get(name: str) -> FilledSpec:
-    """The filled object called ``name``; :class:`InputError` listing the known names otherwise."""
-    try:
+    """The filled object called ``name``, or the one in object file ``name`` (family ``filled``,
+    see :mod:`sim.objects.files`); :class:`InputError` listing the known names otherwise."""
+    if name in FILLED:
         return FILLED[name]
-    except KeyError:
-        raise InputError(f"unknown filled object {name!r}: expected one of {', '.join(sorted(FILLED))}") from None
+    from sim.objects.files import is_object_file, load_object  # files imports this module
+
+    if is_object_file(name):
+        return load_object(name, ("filled",))
+    raise InputError(f"unknown filled object {name!r}: expected one of {', '.join(sorted(FILLED))} "
+                     "or an object file (.toml)")

@@ -130,11 +130,17 @@ PRESETS: dict[str, ObjectSpec] = {s.name: s for s in _bottles() + _seed000() + _
 
 
 def get(name: str) -> ObjectSpec:
-    """The preset called ``name``; :class:`InputError` listing the known names otherwise."""
-    try:
+    """The preset called ``name``, or the rigid object in file ``name`` (a path ending in
+    ``.toml`` or an existing file, see :mod:`sim.objects.files`); :class:`InputError` listing the
+    known names otherwise."""
+    if name in PRESETS:
         return PRESETS[name]
-    except KeyError:
-        raise InputError(f"unknown object {name!r}: expected one of {', '.join(sorted(PRESETS))}") from None
+    from sim.objects.files import RIGID, is_object_file, load_object  # files imports every family
+
+    if is_object_file(name):
+        return load_object(name, RIGID)
+    raise InputError(f"unknown object {name!r}: expected one of {', '.join(sorted(PRESETS))} "
+                     "or an object file (.toml)")
 
 
 def names() -> list[str]:

@@ -58,6 +58,7 @@ from graspchain.config import require
 from sim.objects.base import base_pose
 from sim.objects.bottle import COLLISION_MARGIN_M, BottleSpec
 from sim.objects.meshcache import convex_pieces_obj, visual_obj
+from sim.objects.registry import PRESETS
 from sim.objects.registry import get as get_preset
 
 SEED001_BOTTLES = ("bottle-a", "bottle-b", "bottle-c", "bottle-d", "bottle-e", "juice-box")
@@ -351,8 +352,17 @@ def _mass_layout(spec: SqueezableBottle):
 
 
 def squeezable(name: str, wall: WallModel | None = None) -> SqueezableBottle:
-    """The squeezable twin of bottle preset ``name`` (e.g. ``"bottle-a"``)."""
-    return SqueezableBottle.from_preset(name, wall)
+    """The squeezable twin of bottle preset ``name`` (e.g. ``"bottle-a"``), or the bottle in
+    object file ``name`` (family ``squeezable``, or ``bottle`` with the default wall; see
+    :mod:`sim.objects.files`); ``wall`` replaces the wall model when given."""
+    from sim.objects.files import is_object_file, load_object  # files imports this module
+
+    if name in PRESETS or not is_object_file(name):
+        return SqueezableBottle.from_preset(name, wall)
+    spec = load_object(name, ("squeezable", "bottle"))
+    if isinstance(spec, BottleSpec):
+        return SqueezableBottle(spec, wall or WallModel())
+    return spec if wall is None else spec.replace(wall=wall)
 
 
 def measure_force_deflection(world, bottle: SqueezableBottle, forces_n, settle_s: float = 0.8,
