@@ -67,6 +67,20 @@ def float_in(low: float, high: float, what: str = "a number", low_open: bool = F
     return parse
 
 
+def object_name(names, what: str = "an object"):
+    """An argparse ``type`` for an object: one of ``names`` or an existing object file (``.toml``,
+    :mod:`sim.objects.files`; its fields are checked where it is loaded). Anything else is
+    argparse's one-line error listing the names (exit code 2)."""
+    def parse(text: str) -> str:
+        if text in names or (text.endswith(".toml") and Path(text).is_file()):
+            return text
+        raise argparse.ArgumentTypeError(f"expected {what}: one of {', '.join(names)} or an object file "
+                                         f"(.toml), got {text!r}")
+
+    parse.__name__ = what
+    return parse
+
+
 def add_progress_flag(parser: argparse.ArgumentParser) -> None:
     """``--no-progress``: the command draws no progress bar (:func:`progress_bar`) on stderr."""
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -1,4 +1,6 @@
-"""``graspchain objects list``: the object presets and procedural families."""
+"""``graspchain objects list``: the object presets and procedural families; ``graspchain objects
+show NAME [--family filled|squeezable] [--toml|--json] [--out FILE]``: one preset's (or object
+file's) fields, as an object file with ``--toml`` (see :mod:`sim.objects.files`)."""
 
 from __future__ import annotations
 
@@ -14,6 +16,15 @@ def register(top, groups) -> None:
     lst = sub.add_parser("list", help="name, family, dimensions and mass of every preset")
     add_json_flag(lst, help="print one JSON object")
     lst.set_defaults(func=_list)
+    show = sub.add_parser("show", help="the fields of a preset or object file (--toml: an object file)")
+    show.add_argument("name", metavar="NAME", help="a preset name or an object file (.toml)")
+    show.add_argument("--family", choices=("filled", "squeezable"), default=None,
+                      help="the reactive task's filled object or the pour task's squeezable bottle of that name")
+    fmt = show.add_mutually_exclusive_group()
+    fmt.add_argument("--toml", action="store_true", help="print an object file (TOML) that loads back to this object")
+    add_json_flag(fmt, help="print the fields as one JSON object")
+    show.add_argument("--out", default=None, metavar="FILE", help="write the TOML (or --json) to FILE atomically instead")
+    show.set_defaults(func=_show)
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -36,3 +47,45 @@ def _list(args: argparse.Namespace) -> int:
         print(f"{r['name']:16s} {r['family']:8s} {r['class']:7s} {r['mass_kg'] * 1000:6.1f} g  {dims}")
     print(f"procedural families: {', '.join(sorted(FAMILIES))}")
     return 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    from graspchain.io import atomic_write_text, dumps_json
+    from grasping.cli.common import emit_json
+    from sim.objects import get
+    from sim.objects.contents import get as get_filled
+    from sim.objects.files import fields_of, is_object_file, load_object, to_toml
+    from sim.objects.registry import PRESETS
+    from sim.objects.squeezable import squeezable
+
+    if args.family == "filled":
+        spec = get_filled(args.name)
+    elif args.family == "squeezable":
+        spec = squeezable(args.name)
+    elif args.name not in PRESETS and is_object_file(args.name):
+        spec = load_object(args.name)
+    else:
+        spec = get(args.name)
+    if args.json and not args.out:
+        emit_json(fields_of(spec))
+        return 0
+    if args.json:
+        text = dumps_json(fields_of(spec))
+    elif args.toml or args.out:
+        text = to_toml(spec)
+    else:
+        text = "".join(f"{k:24s} {v}\n" for k, v in _flat(fields_of(spec)))
+    if args.out:
+        atomic_write_text(args.out, text)
+    else:
+        print(text, end="")
+    return 0
+
+
+def _flat(fields: dict, prefix: str = ""):
+    """``(dotted field, value)`` pairs of nested fields."""
+    for key, value in fields.items():
+        if isinstance(value, dict):
+            yield from _flat(value, f"{prefix}{key}.")
+        else:
+            yield prefix + key, value

@@ -21,6 +21,13 @@ def _bo_log(bottle: str, seed: int) -> str:
     return str(RUNS / f"bo-{bottle}-s{seed}.jsonl")
 
 
+def _name(bottle: str) -> str:
+    """The bottle's name: the preset's, or an object file's ``name`` field (for paths and outputs)."""
+    from sim.objects.squeezable import squeezable
+
+    return squeezable(bottle).name
+
+
 def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
     p.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="job seed (default 0)")
     add_json_flag(p)
@@ -31,7 +38,7 @@ def _common(p: argparse.ArgumentParser, workers: bool = False) -> None:
 
 def register(top, groups) -> None:
     bo = groups["train"].add_parser("bo", help="seed-001 BO on one bottle: 5 random + 50 + shrink + 25 trials")
-    bo.add_argument("--bottle", required=True, help="bottle preset, e.g. bottle-a")
+    bo.add_argument("--bottle", required=True, help="bottle preset, e.g. bottle-a, or an object file (.toml)")
     bo.add_argument("--log", default=None, help="trial log (default runs/pour/bo-BOTTLE-sSEED.jsonl)")
     bo.add_argument("--resume", action="store_true", help="continue the trial log")
     bo.add_argument("--acquisition", choices=("ei", "pi", "ucb"), default="ei", help="acquisition (default ei)")
@@ -96,11 +103,12 @@ def _emit(args, figures: dict, line: str) -> int:
 def _train_bo(args) -> int:
     from grasping.pour.jobs import train_bo
 
-    log = args.log or _bo_log(args.bottle, args.seed)
+    name = _name(args.bottle)
+    log = args.log or _bo_log(name, args.seed)
     with log_lock(log):
         rep = train_bo(args.bottle, log, seed=args.seed, resume=args.resume, acquisition=args.acquisition,
                        initial_design=args.initial_design, progress=not args.no_progress)
-    return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful trials, first at "
+    return _emit(args, rep, f"{name}: {rep['successes']}/{rep['trials']} successful trials, first at "
                             f"{rep['first_success_trial']}; predicted optimum {rep['predicted_optimum']} "
                             f"(P {rep['predicted_penalty']:.0f}); log {rep['log']}")
 
@@ -131,11 +139,12 @@ def _train_choices(args) -> int:
 def _finetune(args) -> int:
     from grasping.pour.jobs import finetune
 
-    log = args.log or str(RUNS / f"finetune-{args.bottle}-s{args.seed}.jsonl")
+    name = _name(args.bottle)
+    log = args.log or str(RUNS / f"finetune-{name}-s{args.seed}.jsonl")
     with log_lock(log):
         rep = finetune(args.bottle, args.model, log, trials=args.trials, seed=args.seed, resume=args.resume,
                        progress=not args.no_progress)
-    return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful; theta before "
+    return _emit(args, rep, f"{name}: {rep['successes']}/{rep['trials']} successful; theta before "
                             f"{rep['before']['theta']}, after {rep['predicted_optimum']}; log {rep['log']}")
 
 
@@ -144,17 +153,20 @@ def _eval_bottle(args) -> int:
 
     model = args.model if (args.model is not None or args.theta is not None) else DEFAULT_MODEL
     policy = resolve_policy(model, args.theta)
+    name = _name(args.bottle)
     rep = evaluate(args.bottle, policy, seed=args.seed, repetitions=args.repetitions, workers=args.workers,
                    backend=args.backend, address=args.address, progress=not args.no_progress)
-    return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} successful "
+    rep["bottle"] = name
+    return _emit(args, rep, f"{name}: {rep['successes']}/{rep['trials']} successful "
                             f"({100 * rep['success_rate']:.0f} %), failures {rep['failures']}")
 
 
 def _eval_grid(args) -> int:
     from grasping.pour.jobs import grid_search
 
-    log = args.log or str(RUNS / f"grid-{args.bottle}-s{args.seed}.jsonl")
+    name = _name(args.bottle)
+    log = args.log or str(RUNS / f"grid-{name}-s{args.seed}.jsonl")
     with log_lock(log):
         rep = grid_search(args.bottle, log, seed=args.seed, resume=args.resume, workers=args.workers,
                           backend=args.backend, address=args.address, progress=not args.no_progress)
-    return _emit(args, rep, f"{args.bottle}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")
+    return _emit(args, rep, f"{name}: {rep['successes']}/{rep['trials']} grid samples successful; log {rep['log']}")

@@ -7,14 +7,15 @@ import argparse
 from pathlib import Path
 
 from grasping.cli.common import (SEED_MAX, add_backend_options, add_json_flag, add_progress_flag, emit_json,
-                                 float_in, int_in, log_lock, progress_bar)
+                                 float_in, int_in, log_lock, object_name, progress_bar)
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 
 
 def register(top, groups) -> None:
     tr = groups["train"].add_parser("controller", help="tune the reactive controller's gains with BO (seed 000)")
-    tr.add_argument("--object", required=True, choices=OBJECTS, help="filled object to train on")
+    tr.add_argument("--object", required=True, type=object_name(OBJECTS, "a filled object"),
+                    help=f"filled object to train on: {', '.join(OBJECTS)} or an object file (.toml)")
     tr.add_argument("--iterations", type=int_in(1, 10000, "a cycle count"), default=30, help="training cycles M (default 30)")
     tr.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="seed of the optimiser and of the trial perturbations")
     tr.add_argument("--log", default=None, help="JSONL training log (default trained/reactive-OBJECT.jsonl)")
@@ -25,7 +26,8 @@ def register(top, groups) -> None:
     tr.set_defaults(func=_train)
 
     ev = groups["eval"].add_parser("controller", help="seeded trials of a gain set (or of the fixed-force grasp)")
-    ev.add_argument("--object", required=True, choices=OBJECTS)
+    ev.add_argument("--object", required=True, type=object_name(OBJECTS, "a filled object"),
+                    help=f"{', '.join(OBJECTS)} or an object file (.toml, family filled)")
     ev.add_argument("--gains", default="opt",
                     help="init (centre of the search space), opt (trained/reactive-OBJECT.npz), zero, or a "
                          "gains FILE (.npz model file or .json with {\"gains\": [...]})")
@@ -45,9 +47,11 @@ def _train(args: argparse.Namespace) -> int:
 
     from graspchain.errors import InputError
     from grasping.reactive.tuning import read_training, save_gains, train, trained_path
+    from sim.objects.contents import get
 
-    log = Path(args.log) if args.log else trained_path(args.object).with_suffix(".jsonl")
-    out = Path(args.out) if args.out else trained_path(args.object)
+    name = get(args.object).name  # a file's object: its name field in paths and outputs
+    log = Path(args.log) if args.log else trained_path(name).with_suffix(".jsonl")
+    out = Path(args.out) if args.out else trained_path(name)
     with log_lock(log):
         done = 0
         if args.resume and log.exists():
@@ -55,15 +59,15 @@ def _train(args: argparse.Namespace) -> int:
                 done = len(read_training(log)["J"])
             except InputError:  # no iteration yet, or not this training: train() says which
                 done = 0
-        bar = progress_bar(args, args.iterations, f"train {args.object}", "trial", min(done, args.iterations))
+        bar = progress_bar(args, args.iterations, f"train {name}", "trial", min(done, args.iterations))
         summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume,
                         on_iteration=lambda r: (bar.update(1), bar.set_postfix(J=f"{r['J']:.1f}", out=r["outcome"])))
         bar.close()
-    save_gains(out, summary["g_opt"], meta={"object": args.object, "seed": args.seed,
+    save_gains(out, summary["g_opt"], meta={"object": name, "seed": args.seed,
                                             "iterations": summary["iterations"], "J_opt": summary["J_opt"],
                                             "best_iteration": summary["best_iteration"], "log": log.name,
                                             "g_init": summary["g_init"], "units": "mm per N, mm per N, mm per N m"})
-    result = {"object": args.object, "iterations": summary["iterations"], "g_init": summary["g_init"],
+    result = {"object": name, "iterations": summary["iterations"], "g_init": summary["g_init"],
               "g_opt": summary["g_opt"], "J_init": summary["J_init"], "J_opt": summary["J_opt"],
               "best_iteration": summary["best_iteration"], "log": str(log), "gains_file": str(out),
               "success_rate": summary["outcomes"].count("success") / len(summary["outcomes"]),
@@ -72,7 +76,7 @@ def _train(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(result)
     else:
-        print(f"{args.object}: G_init {np.round(summary['g_init'], 4).tolist()} J {summary['J_init']:.1f}; "
+        print(f"{name}: G_init {np.round(summary['g_init'], 4).tolist()} J {summary['J_init']:.1f}; "
               f"G_opt {np.round(summary['g_opt'], 4).tolist()} J {summary['J_opt']:.1f} "
               f"(iteration {summary['best_iteration']}); gains in {out}")
     return 0
@@ -82,7 +86,9 @@ def _eval(args: argparse.Namespace) -> int:
     import numpy as np
 
     from grasping.reactive.tuning import evaluate, load_gains, search_space, trained_path
+    from sim.objects.contents import get
 
+    name = get(args.object).name  # a file's object: its name field (and its trained gains, if any)
     gains = None
     if args.fixed_force is None:
         if args.gains == "init":
@@ -91,19 +97,20 @@ def _eval(args: argparse.Namespace) -> int:
         elif args.gains == "zero":
             gains = np.zeros(3)
         elif args.gains == "opt":
-            gains = load_gains(trained_path(args.object))
+            gains = load_gains(trained_path(name))
         else:
             gains = load_gains(args.gains)
-    bar = progress_bar(args, args.trials, f"eval {args.object} {args.route}", "trial")
+    bar = progress_bar(args, args.trials, f"eval {name} {args.route}", "trial")
     res = evaluate(args.object, args.route, trials=args.trials, gains=gains, fixed_force_n=args.fixed_force,
                    seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),
                    workers=args.workers, backend=args.backend, address=args.address)
     bar.close()
+    res["object"] = name
     res["gains_source"] = "fixed-force" if args.fixed_force is not None else args.gains
     if args.json:
         emit_json(res)
     else:
         c = res["counts"]
-        print(f"{args.object} {args.route} ({res['gains_source']}): success {res['success_rate']:.0%} of "
+        print(f"{name} {args.route} ({res['gains_source']}): success {res['success_rate']:.0%} of "
               f"{res['trials']} (slipped {c['slipped']}, dropped {c['dropped']}, crushed {c['crushed']})")
     return 0

@@ -34,7 +34,7 @@ def register(top, groups) -> None:
     p.set_defaults(func=_train)
 
     p = groups["eval"].add_parser("sheet", help="initial grasp + stand-up (+ rotation) with learned models")
-    p.add_argument("--object", required=True, help="a sheet preset, e.g. business-card")
+    p.add_argument("--object", required=True, help="a sheet preset, e.g. business-card, or an object file (.toml)")
     p.add_argument("--trials", type=int_in(1, 100000, "a trial count"), default=3)
     p.add_argument("--models", default=str(TRAINED_DIR / "sheet"),
                    help="model folder (default: the shipped trained/sheet)")
@@ -48,7 +48,8 @@ def register(top, groups) -> None:
 
     p = groups["eval"].add_parser("rotation", help="safe-BO rotation (Algorithm 1) of the pocket box or a sheet")
     p.add_argument("--pocket", type=int_in(0, 6, "a pocket number"), default=2, help="weight pocket 0-6 of the pocket box (default 2)")
-    p.add_argument("--object", default="pocket-box", help="object to rotate (default pocket-box)")
+    p.add_argument("--object", default="pocket-box",
+                   help="object to rotate (default pocket-box), or an object file (.toml)")
     p.add_argument("--runs", type=int_in(1, 10000, "a run count"), default=1)
     p.add_argument("--max-trials", type=int_in(1, 10000, "a trial count"), default=10)
     p.add_argument("--seed", type=seed, default=0)
@@ -96,18 +97,18 @@ def _eval_sheet(args: argparse.Namespace) -> int:
 
     spec = get_object(args.object)
     if not isinstance(spec, SheetSpec) or isinstance(spec, PocketBoxSpec):
-        raise InputError(f"--object: expected a sheet preset, got {args.object!r}")
+        raise InputError(f"--object: expected a sheet preset or a sheet file, got {args.object!r}")
     from grasping.sheet.rotation import optimise_rotation, rotation_json, safe_bo_settings
     from grasping.sheet.models import SheetModels
     from grasping.sheet.standup import episode, summary, to_json
     settings = safe_bo_settings(args.no_set_down)
     models = SheetModels.load(args.models)
     results, rows, combined = [], [], 0
-    with progress_bar(args, args.trials, f"eval sheet {args.object}", "trial") as bar:
+    with progress_bar(args, args.trials, f"eval sheet {spec.name}", "trial") as bar:
         for k in range(args.trials):
             seed = args.seed * 1000 + k
             r = episode(args.object, models, seed, baseline=args.baseline)
-            row = to_json(r)
+            row = {**to_json(r), "object": spec.name}
             ok = r.success
             if not args.no_rotation and r.success:
                 run = optimise_rotation(spec, seed=seed, settings=settings)
@@ -120,7 +121,7 @@ def _eval_sheet(args: argparse.Namespace) -> int:
             bar.write(f"trial {k}: stand-up {'ok' if r.success else 'failed'}"
                       + ("" if args.no_rotation else f", combined {'ok' if ok else 'failed'}"), file=sys.stderr)
             bar.update(1)
-    figures = {"object": args.object, "stand_up": summary(results), "trials": rows,
+    figures = {"object": spec.name, "stand_up": summary(results), "trials": rows,
                "controller": "every-frame baseline" if args.baseline else "key-state generator"}
     if not args.no_rotation:
         figures["combined_successes"] = combined
@@ -129,7 +130,7 @@ def _eval_sheet(args: argparse.Namespace) -> int:
         emit_json(figures)
     else:
         s = figures["stand_up"]
-        print(f"{args.object}: stand-up {s['successes']}/{s['trials']}"
+        print(f"{spec.name}: stand-up {s['successes']}/{s['trials']}"
               + ("" if args.no_rotation else f", combined {combined}/{args.trials}"))
     return 0
 
@@ -149,11 +150,11 @@ def _eval_rotation(args: argparse.Namespace) -> int:
 
     settings = safe_bo_settings(args.no_set_down, max_trials=args.max_trials)
     runs = []
-    with progress_bar(args, args.runs, f"rotation {args.object}", "run") as bar:
+    with progress_bar(args, args.runs, f"rotation {spec.name}", "run") as bar:
         for k in range(args.runs):
             runs.append(optimise_rotation(spec, seed=args.seed * 100 + k, settings=settings))
             bar.update(1)
-    figures = {"object": args.object, "pocket": args.pocket if isinstance(spec, PocketBoxSpec) else None,
+    figures = {"object": spec.name, "pocket": args.pocket if isinstance(spec, PocketBoxSpec) else None,
                "runs": [rotation_json(r) for r in runs], "successes": sum(r.success for r in runs),
                "falls": sum(r.falls for r in runs), "trials": [len(r.trials) for r in runs]}
     if args.json:

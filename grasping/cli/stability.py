@@ -59,7 +59,8 @@ def register(top, groups) -> None:
     ev.set_defaults(func=_eval)
 
     ad = groups["eval"].add_parser("adaptation", help="supported weight with and without grasp adaptation")
-    ad.add_argument("--object", default="cup", help="cola-can, food-box, box or cup (default cup)")
+    ad.add_argument("--object", default="cup",
+                    help="cola-can, food-box, box or cup (default cup), or an object file (.toml) with seed_weights_kg")
     ad.add_argument("--runs", type=int_in(1, 10000, "a run count"), default=5, help="runs per condition (default 5)")
     ad.add_argument("--model", default=DEFAULT_MODEL,
                     help="trained estimator (default: the shipped trained/stability-gmm.npz)")
@@ -142,21 +143,22 @@ def _adaptation(args: argparse.Namespace) -> int:
     from learning.stability_pipeline import StabilityPipeline
     from sim.objects import get
 
-    if not getattr(get(args.object), "seed_weights_kg", ()):
-        raise InputError(f"--object: expected an object with Table I weights (cola-can, food-box, box, cup), "
-                         f"got {args.object!r}")
+    spec = get(args.object)
+    if not getattr(spec, "seed_weights_kg", ()):
+        raise InputError(f"--object: expected an object with Table I weights (cola-can, food-box, box, cup, "
+                         f"or a box or frustum file with seed_weights_kg), got {args.object!r}")
     StabilityPipeline.load(args.model)  # a missing or corrupt model: one line, exit 2, before any physics
     config = WeightTestConfig(rate_kgps=args.rate_gps / 1000.0, seed=args.seed)
-    with progress_bar(args, args.runs, f"adaptation {args.object}", "run") as bar:
+    with progress_bar(args, args.runs, f"adaptation {spec.name}", "run") as bar:
         runs = paired_runs(args.object, args.runs, args.model, config, variants={"with": PRESETS[args.controller]},
                            workers=args.workers, backend=args.backend, address=args.address,
                            on_run=lambda r: bar.update(1))
-    figures = summarise(args.object, runs)
+    figures = summarise(spec.name, runs)
     figures["controller"] = args.controller
     if args.json:
         emit_json(figures)
     else:
         w, a = figures["without"], figures["with"]
-        print(f"{args.object}: supported {w['mean_g']:.1f} ± {w['std_g']:.1f} g without adaptation, "
+        print(f"{spec.name}: supported {w['mean_g']:.1f} ± {w['std_g']:.1f} g without adaptation, "
               f"{a['mean_g']:.1f} ± {a['std_g']:.1f} g with (x{figures['ratio']:.2f}), {args.runs} runs")
     return 0
