@@ -56,3 +56,13 @@ def test_load_toml_reports_syntax_errors(tmp_path):
     with pytest.raises(Exception) as info:
         load_toml(Outer, bad)
     assert str(bad) in str(info.value) and "TOML" in str(info.value)
+
+
+def test_dumps_toml_parses_back_to_equal_values(tmp_path):
+    from graspchain.config import dumps_toml, read_toml
+
+    data = {"a": 0.1 + 0.2, "b": [1, 2.5e-07], "s": 'quote " ± \\ \x7f', "t": True, "n": None,
+            "sub": {"x": 3, "deeper": {"y": "z"}}}
+    path = tmp_path / "x.toml"
+    path.write_text(dumps_toml(data), encoding="utf-8")
+    assert read_toml(path) == {k: v for k, v in data.items() if v is not None}
