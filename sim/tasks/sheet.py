@@ -241,16 +241,8 @@ class SheetScene:
         that moment -- 0 halts it there, like an operator letting go of the button -- and the
         primitive settles. ``amount_m`` is then the most it may move; the amount actually
         commanded is the change of ``gripper.target`` / ``commanded_width``."""
-        if motion not in MOTIONS:
-            raise InputError(f"unknown motion {motion!r}: expected one of {', '.join(MOTIONS)}")
-        amount = float(max(0.0, amount_m))
+        self._command(motion, amount_m)
         g, c = self.gripper, self.config
-        if motion in ("down", "up"):
-            target = g.target.copy()
-            target[2] = float(np.clip(target[2] + (amount if motion == "up" else -amount), 0.0, c.max_height_m))
-            g.move_to(target)
-        else:
-            g.set_width(g.commanded_width + (amount if motion == "open" else -amount))
         frames: list[np.ndarray] = []
         every = max(1, int(round(1.0 / (c.frame_rate_hz * self.world.dt))))
         steps = 0
@@ -276,6 +268,21 @@ class SheetScene:
         self.world.check_physics([self.body])
         return frames
 
+    def _command(self, motion: str, amount_m: float) -> None:
+        """Shift the stage target (up/down) or the commanded finger width (close/open) by
+        ``amount_m`` (m, negative taken as 0; the height within the stage's range)."""
+        if motion not in MOTIONS:
+            raise InputError(f"unknown motion {motion!r}: expected one of {', '.join(MOTIONS)}")
+        amount = float(max(0.0, amount_m))
+        g = self.gripper
+        if motion in ("down", "up"):
+            target = g.target.copy()
+            target[2] = float(np.clip(target[2] + (amount if motion == "up" else -amount), 0.0,
+                                      self.config.max_height_m))
+            g.move_to(target)
+        else:
+            g.set_width(g.commanded_width + (amount if motion == "open" else -amount))
+
     def _halt(self, motion: str, overrun_m: float) -> None:
         """Retarget a running primitive ``overrun_m`` beyond the stage height (up/down) or the
         finger width (close/open) it has now reached (within the actuator's range)."""
@@ -291,16 +298,7 @@ class SheetScene:
     def step_motion(self, motion: str, amount_m: float, duration_s: float) -> None:
         """Shift the target by ``amount_m`` and run exactly ``duration_s`` (no waiting for the
         motion to finish): the per-frame command of the every-frame baseline."""
-        if motion not in MOTIONS:
-            raise InputError(f"unknown motion {motion!r}: expected one of {', '.join(MOTIONS)}")
-        g, c = self.gripper, self.config
-        amount = float(max(0.0, amount_m))
-        if motion in ("down", "up"):
-            target = g.target.copy()
-            target[2] = float(np.clip(target[2] + (amount if motion == "up" else -amount), 0.0, c.max_height_m))
-            g.move_to(target)
-        else:
-            g.set_width(g.commanded_width + (amount if motion == "open" else -amount))
+        self._command(motion, amount_m)
         self.world.run(duration_s)
         self.world.check_physics([self.body])
 
