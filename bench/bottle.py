@@ -40,7 +40,8 @@ sys.path.insert(0, str(ROOT))
 
 from graspchain.io import atomic_write_json, read_json  # noqa: E402
 from grasping.pour.episodes import Episode, run_episode  # noqa: E402
-from grasping.pour.jobs import TrialLog, _summary, evaluate, resolve_policy, run_samples, train_bo  # noqa: E402
+from graspchain.io import TrialLog  # noqa: E402
+from grasping.pour.jobs import _summary, evaluate, resolve_policy, run_samples, train_bo  # noqa: E402
 from grasping.pour.domain import hey5_domain  # noqa: E402
 from learning.bo import BayesianOptimizer  # noqa: E402
 from sim.objects.squeezable import SEED001_BOTTLES, measure_force_deflection, squeezable  # noqa: E402

@@ -81,6 +81,19 @@ def object_name(names, what: str = "an object"):
     return parse
 
 
+POPULATION_TASKS = ("pour", "reactive", "stability", "sheet")
+"""The tasks with a population (``sim.objects.populations.TASK_MODULES``; not imported, so ``--help`` stays light)."""
+
+
+def add_population_options(parser: argparse.ArgumentParser, splits=("train", "val", "test")) -> None:
+    """``--task``, ``--split``, ``--n`` and ``--start``: the first N members of a population split."""
+    parser.add_argument("--task", required=True, choices=POPULATION_TASKS, help="the task whose population to draw")
+    parser.add_argument("--split", required=True, choices=splits, help="the population split")
+    parser.add_argument("--n", required=True, type=int_in(1, 10_000, "a number of objects"), help="number of objects")
+    parser.add_argument("--start", type=int_in(0, 10**9, "an index"), default=0,
+                        help="first population index considered (default 0)")
+
+
 def add_progress_flag(parser: argparse.ArgumentParser) -> None:
     """``--no-progress``: the command draws no progress bar (:func:`progress_bar`) on stderr."""
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "grasping.cli.pour",
     "grasping.cli.stability",
     "grasping.cli.reactive",
+    "grasping.cli.population",
     "grasping.cli.bench",
 )
 

@@ -1,12 +1,14 @@
 """``graspchain objects list``: the object presets and procedural families; ``graspchain objects
 show NAME [--family filled|squeezable] [--toml|--json] [--out FILE]``: one preset's (or object
-file's) fields, as an object file with ``--toml`` (see :mod:`sim.objects.files`)."""
+file's) fields, as an object file with ``--toml`` (see :mod:`sim.objects.files`); ``graspchain
+objects population --task T --split S --n N [--out DIR]``: the first N objects of a population
+split (:mod:`sim.objects.populations`) with their drawn parameters, or as object files."""
 
 from __future__ import annotations
 
 import argparse
 
-from grasping.cli.common import add_json_flag
+from grasping.cli.common import add_json_flag, add_population_options
 
 
 def register(top, groups) -> None:
@@ -25,6 +27,11 @@ def register(top, groups) -> None:
     add_json_flag(fmt, help="print the fields as one JSON object")
     show.add_argument("--out", default=None, metavar="FILE", help="write the TOML (or --json) to FILE atomically instead")
     show.set_defaults(func=_show)
+    pop = sub.add_parser("population", help="the drawn objects of a population split (--out: one object file each)")
+    add_population_options(pop)
+    pop.add_argument("--out", default=None, metavar="DIR", help="write one object file (.toml) per object to DIR")
+    add_json_flag(pop, help="print one JSON object")
+    pop.set_defaults(func=_population)
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -79,6 +86,33 @@ def _show(args: argparse.Namespace) -> int:
         atomic_write_text(args.out, text)
     else:
         print(text, end="")
+    return 0
+
+
+def _population(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from graspchain.io import atomic_write_text, ensure_writable_dir
+    from grasping.cli.common import emit_json
+    from sim.objects.files import to_toml
+    from sim.objects.populations import members, population
+
+    pop = population(args.task)
+    chosen = members(pop, args.split, args.n, args.start)
+    files = []
+    if args.out:
+        folder = ensure_writable_dir(args.out)
+        files = [str(atomic_write_text(Path(folder) / f"{m.name}.toml", to_toml(m.spec))) for m in chosen]
+    rows = [{"name": m.name, "index": m.index, "split": m.split, "params": m.params} for m in chosen]
+    if args.json:
+        emit_json({"task": args.task, "population": pop.name, "description": pop.description, "objects": rows,
+                   "files": files})
+        return 0
+    print(f"{pop.name}: {pop.description}")
+    for r in rows:
+        print(f"  {r['name']}  " + ", ".join(f"{k} {v}" for k, v in r["params"].items()))
+    for f in files:
+        print(f"wrote {f}")
     return 0
 
 

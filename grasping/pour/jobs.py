@@ -20,15 +20,13 @@ Trial ``i`` of a job with seed ``s`` runs episode seed ``s * 10000 + i``.
 
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
 
 from graspchain.errors import InputError
-from graspchain.io import atomic_write_text
+from graspchain.io import TrialLog
 from grasping.pour.episodes import (Episode, EpisodeConfig, observe, placement, run_episode, run_episodes,
                                     validation_episodes)
 from grasping.pour.policy import ROBUST_KAPPA
@@ -43,46 +41,6 @@ GRID_SIZES = (5, 5, 5, 3)  # 375 evenly spaced samples: thumb, index, mrl, heigh
 
 
 # -- JSONL logs ------------------------------------------------------------------------------------
-class TrialLog:
-    """An append-only JSONL file: :meth:`read` parses it (dropping a torn last line),
-    :meth:`append` adds one record and flushes it to disk."""
-
-    def __init__(self, path: str | os.PathLike):
-        self.path = Path(path)
-
-    def exists(self) -> bool:
-        return self.path.is_file() and self.path.stat().st_size > 0
-
-    def read(self) -> list[dict]:
-        if not self.path.is_file():
-            raise InputError("trial log not found (expected an existing .jsonl file)", source=str(self.path))
-        lines = self.path.read_text(encoding="utf-8").splitlines()
-        out = []
-        for i, line in enumerate(lines):
-            if not line.strip():
-                continue
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                if i == len(lines) - 1:  # torn by a crash: drop it and rewrite the file without it
-                    atomic_write_text(self.path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in out))
-                    break
-                raise InputError(f"line {i + 1}: expected a JSON object per line", source=str(self.path)) from None
-            if not isinstance(rec, dict) or "event" not in rec:
-                raise InputError(f"line {i + 1}: expected an object with an 'event' key", source=str(self.path))
-            out.append(rec)
-        return out
-
-    def start(self, record: dict) -> None:
-        atomic_write_text(self.path, json.dumps(record, sort_keys=True, allow_nan=False) + "\n")
-
-    def append(self, record: dict) -> None:
-        with open(self.path, "a", encoding="utf-8") as fh:
-            fh.write(json.dumps(record, sort_keys=True, allow_nan=False) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-
-
 def _open_log(path, job: dict, resume: bool) -> tuple[TrialLog, list[dict]]:
     """The log and its records: existing ones (``resume``, job header checked) or none."""
     log = TrialLog(path)
