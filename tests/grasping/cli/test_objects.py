@@ -46,3 +46,14 @@ def test_eval_controller_on_a_file_reports_its_name(tmp_path):
             "--no-progress")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["object"] == "my-cup"
+
+
+def test_population_members_as_object_files(tmp_path):
+    listed = json.loads(run("objects", "population", "--task", "pour", "--split", "test", "--n", "2", "--json").stdout)
+    assert listed["population"] == "pour-v1" and len(listed["objects"]) == 2
+    assert all(o["split"] == "test" and o["params"] for o in listed["objects"])
+    r = run("objects", "population", "--task", "pour", "--split", "test", "--n", "2", "--out", str(tmp_path / "objs"))
+    assert r.returncode == 0
+    first = tmp_path / "objs" / f"{listed['objects'][0]['name']}.toml"
+    shown = run("objects", "show", str(first), "--toml")  # a member's file loads back to the same object
+    assert shown.returncode == 0 and shown.stdout == first.read_text()
