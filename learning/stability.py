@@ -14,8 +14,10 @@ raw ``(K, L, S)`` go through :class:`learning.stability_pipeline.StabilityPipeli
   ``e^{-2}``, ``two_sigma="radius"``, default) or ``chi2_d^{-1}(0.9545)`` (``two_sigma="mass"``,
   the same two-sigma probability mass as in 1-D). ``threshold_`` is the threshold
   ``t`` of highest validation TPR with validation FPR <= ``target_fpr`` (negatives
-  ``X_unstable``), clipped into ``bounds_``; without negatives it is the ``1 - fallback_tpr``
-  quantile of held-out stable log-likelihoods, clipped into ``bounds_``.
+  ``X_unstable``); without negatives it is the ``1 - fallback_tpr`` quantile of held-out stable
+  log-likelihoods. By default (``threshold_bounds="none"``) that choice is kept as it is;
+  ``threshold_bounds="eq3"``, the seed's literal rule, clips it into ``bounds_``, which in more
+  than a few dimensions lies above nearly every stable sample (see :class:`StabilityEstimator`).
 - Predict: stable (1) iff ``score_samples(x) > threshold_`` (eq. 1 in log form).
 """
 
@@ -66,7 +68,7 @@ def data_sha256(*arrays: np.ndarray | None) -> str:
 
 
 class StabilityEstimator(ParamsMixin):
-    """GMM density of stable grasps with an eq.-(3)-bounded likelihood threshold.
+    """GMM density of stable grasps with a likelihood threshold chosen from the data (eq. 1).
 
     Parameters
     ----------
@@ -79,9 +81,18 @@ class StabilityEstimator(ParamsMixin):
     target_fpr : false-positive rate aimed at on the validation negatives when choosing the threshold.
     validation_fraction : share of X held out (seeded) for threshold selection; 0 uses the
         training samples (optimistic).
-    fallback_tpr : without negatives, the held-out TPR aimed at by the default threshold.
-    threshold_bounds : ``"eq3"`` (the seed: clip the threshold into ``bounds_``) or ``"none"``
-        (ROC/quantile choice unclipped, for comparison; ``bounds_`` are still computed).
+    fallback_tpr : without negatives, the held-out TPR aimed at by the threshold (0.95: on
+        bench/stability_defaults.py's hidden mixtures 0.90 left the worst held-out TPR at 0.848,
+        in 2-D, below the 0.85 aimed at).
+    threshold_bounds : ``"none"`` (default: the ROC/quantile choice as it is) or ``"eq3"``, the
+        seed's literal rule: clip that choice into eq. (3)'s ``bounds_ = [log a, log b]``, the
+        log densities of single components at Mahalanobis radius 2. It fails in general: in d
+        dimensions only ``P(chi2_d < 4)`` of a Gaussian lies inside radius 2 (59 % at d = 4,
+        5 % at d = 10, 0.5 % at d = 14), the mixture's priors lower the density further, and
+        components of similar spread make [a, b] narrow, so the clipped threshold rejects most
+        stable samples (mean held-out TPR 0.47 at 4-D, 0.08 at 10-D, 0.01 at 20-D on
+        bench/stability_defaults.py's hidden mixtures, where the unclipped default keeps 0.95).
+        ``bounds_`` are computed either way.
     two_sigma : what "two standard deviations" means in eq. (3): ``"radius"`` (the seed's formula,
         Mahalanobis distance 2, ``e^{-2}``) or ``"mass"`` (the radius holding 95.45 % of a d-D
         Gaussian, ``chi2_d^{-1}(0.9545)``; same as ``"radius"`` at d = 1). See docs/stability.md:
@@ -98,7 +109,7 @@ class StabilityEstimator(ParamsMixin):
 
     def __init__(self, n_components: int | str = "bic", max_components: int = 20, covariance_type: str = "full",
                  reg_covar: float | Sequence[float] = 1e-6, target_fpr: float = 0.10, validation_fraction: float = 0.25,
-                 fallback_tpr: float = 0.90, threshold_bounds: str = "eq3", two_sigma: str = "radius",
+                 fallback_tpr: float = 0.95, threshold_bounds: str = "none", two_sigma: str = "radius",
                  n_init: int = 1, max_iter: int = 200, random_state: int = 0):
         self.n_components = n_components
         self.max_components = max_components

@@ -134,31 +134,77 @@ def _scaled_blobs(seed=0):
     return X, neg
 
 
-def test_threshold_within_eq3_bounds_with_and_without_negatives():
+def test_eq3_option_keeps_threshold_within_bounds_with_and_without_negatives():
+    """``threshold_bounds="eq3"``, the seed's literal rule: the threshold always lies in [a, b]."""
     X, neg = _scaled_blobs()
-    with_neg = StabilityEstimator(n_components=2, target_fpr=0.01).fit(X, neg)
+    with_neg = StabilityEstimator(n_components=2, target_fpr=0.01, threshold_bounds="eq3").fit(X, neg)
     a, b = with_neg.bounds_
     assert a <= with_neg.threshold_ <= b
     assert with_neg.threshold_rule_ == "roc"  # interior: not clipped
     assert with_neg.validation_fpr_ <= 0.01
     fpr, tpr, thr = with_neg.roc_
     assert fpr[0] == 0 and tpr[-1] == 1 and np.all(np.diff(thr[:-1]) < 0)
-    without = StabilityEstimator(n_components=2).fit(X)
+    without = StabilityEstimator(n_components=2, threshold_bounds="eq3").fit(X)
     assert without.bounds_[0] <= without.threshold_ <= without.bounds_[1]
     assert without.threshold_rule_.startswith("fallback")
     assert np.isnan(without.validation_fpr_)
     # the same data with equal-spread components: the interval is narrow and the threshold is clipped
-    blobs = StabilityEstimator(n_components=3).fit(_three_blobs(), np.random.default_rng(0).uniform(-5, 5, (300, 2)))
+    blobs = StabilityEstimator(n_components=3, threshold_bounds="eq3").fit(
+        _three_blobs(), np.random.default_rng(0).uniform(-5, 5, (300, 2)))
     assert blobs.bounds_[0] <= blobs.threshold_ <= blobs.bounds_[1]
 
 
-def test_unclipped_threshold_option():
+def test_eq3_option_clips_and_the_default_does_not():
     X, neg = _scaled_blobs()
-    clipped = StabilityEstimator(n_components=2, target_fpr=0.05).fit(X, neg)
+    clipped = StabilityEstimator(n_components=2, target_fpr=0.05, threshold_bounds="eq3").fit(X, neg)
     assert clipped.threshold_rule_ == "roc-clipped-to-a" and clipped.threshold_ == clipped.bounds_[0]
-    free = StabilityEstimator(n_components=2, target_fpr=0.05, threshold_bounds="none").fit(X, neg)
+    free = StabilityEstimator(n_components=2, target_fpr=0.05).fit(X, neg)
+    assert free.threshold_bounds == "none"
     assert free.threshold_rule_ == "roc" and free.threshold_ < free.bounds_[0]
     assert free.validation_fpr_ <= 0.05 and free.validation_tpr_ >= clipped.validation_tpr_
+
+
+def _hidden_mixture(d, seed, n_fit=1000, n_test=1000):
+    """Fitting samples, held-out stable and held-out unstable samples of a random 3-component GMM
+    (means >= 6 apart, stds 0.2-1); unstable: half widened x 5, half shifted by 2 r90 (Mahalanobis),
+    as in bench/stability_defaults.py."""
+    from scipy.stats import chi2
+
+    rng = np.random.default_rng(seed)
+    means = rng.uniform(-5.0, 5.0, size=(1, d))
+    while means.shape[0] < 3:
+        c = rng.uniform(-5.0, 5.0, size=(1, d))
+        if np.min(np.linalg.norm(means - c, axis=1)) >= 6.0:
+            means = np.vstack([means, c])
+    chols = []
+    for _ in range(3):
+        q, _ = np.linalg.qr(rng.normal(size=(d, d)))
+        chols.append(q * np.exp(rng.uniform(np.log(0.2), 0.0, size=d)))
+    chols = np.array(chols)
+
+    def draw(n, unstable=False):
+        comp, z = rng.integers(0, 3, size=n), rng.normal(size=(n, d))
+        if unstable:
+            u = rng.normal(size=(n, d))
+            z[: n // 2] *= 5.0
+            z[n // 2:] += 2.0 * np.sqrt(chi2.ppf(0.9, d)) * (u / np.linalg.norm(u, axis=1, keepdims=True))[n // 2:]
+        return means[comp] + np.einsum("nij,nj->ni", chols[comp], z)
+
+    return draw(n_fit), draw(n_test), draw(n_test, unstable=True)
+
+
+@pytest.mark.parametrize("d", [6, 12])
+def test_defaults_work_on_a_hidden_mixture(d):
+    """``StabilityEstimator()`` as it comes, stable samples only: held-out TPR >= 0.85 at FPR <= 0.10;
+    the seed's literal eq. (3) clip on the same data rejects most stable samples."""
+    X, pos, neg = _hidden_mixture(d, seed=d)
+    est = StabilityEstimator().fit(X)
+    assert est.threshold_bounds == "none" and est.threshold_rule_ == "fallback-quantile"
+    tpr, fpr = est.predict(pos).mean(), est.predict(neg).mean()
+    assert tpr >= 0.85 and fpr <= 0.10
+    eq3 = StabilityEstimator(n_components=est.n_components_, threshold_bounds="eq3").fit(X)
+    assert eq3.threshold_rule_ == "fallback-quantile-clipped-to-a" and eq3.threshold_ == eq3.bounds_[0]
+    assert eq3.predict(pos).mean() < 0.5
 
 
 def test_fit_is_seeded():
@@ -257,7 +303,7 @@ def test_unfitted_and_bad_fit_data():
 def test_other_covariance_types_become_full():
     X = _three_blobs(60)
     for ctype in ("diag", "tied", "spherical"):
-        e = StabilityEstimator(n_components=3, covariance_type=ctype).fit(X)
+        e = StabilityEstimator(n_components=3, covariance_type=ctype, threshold_bounds="eq3").fit(X)
         assert e.covariances_.shape == (3, 2, 2)
         assert e.bounds_[0] <= e.threshold_ <= e.bounds_[1]
 

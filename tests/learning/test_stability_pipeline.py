@@ -22,7 +22,7 @@ def _grasps(n, seed, unstable=False):
 
 @pytest.fixture(scope="module")
 def pipe():
-    est = StabilityEstimator(max_components=3, target_fpr=0.05, two_sigma="mass")
+    est = StabilityEstimator(max_components=3, target_fpr=0.05, two_sigma="mass", threshold_bounds="eq3")
     return StabilityPipeline(estimator=est).fit(*_grasps(400, 0), unstable=_grasps(200, 1, unstable=True))
 
 
@@ -37,10 +37,13 @@ def test_fit_and_classify(pipe):
 
 def test_literal_two_sigma_bound_rejects_most_stable_grasps_in_17d():
     """The seed's e^-2 bound in 17-D sits at Mahalanobis radius 2, where P(chi2_17 < 4) = 0.05 %
-    (0.5 % in the seed's 14-D)."""
-    pipe = StabilityPipeline(estimator=StabilityEstimator(n_components=1)).fit(*_grasps(400, 0))
+    (0.5 % in the seed's 14-D). The default (no clip) keeps the held-out quantile instead."""
+    literal = StabilityEstimator(n_components=1, threshold_bounds="eq3")
+    pipe = StabilityPipeline(estimator=literal).fit(*_grasps(400, 0))
     assert pipe.estimator_.threshold_ == pipe.estimator_.bounds_[0]  # m = 1: a = b
     assert pipe.predict(*_grasps(200, 5)).mean() < 0.1
+    default = StabilityPipeline(estimator=StabilityEstimator(n_components=1)).fit(*_grasps(400, 0))
+    assert default.predict(*_grasps(200, 5)).mean() > 0.85
 
 
 def test_stiffness_and_decision_in_physical_units(pipe):
