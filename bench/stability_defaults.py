@@ -18,7 +18,8 @@ Methods, all fitted on ``n_train`` stable samples only (one-class, no negatives)
   runs ``StabilityEstimator(fallback_tpr=P)`` there instead (how the default 0.95 was chosen
   over 0.90); the ``eq3`` row and the oracle follow it.
 - ``eq3``: ``StabilityEstimator(threshold_bounds="eq3")``, the seed's literal rule (the same
-  quantile clipped into eq. (3)'s [a, b]).
+  quantile clipped into eq. (3)'s [a, b]); fitted at the component count BIC chose for
+  ``defaults`` (the same mixture, as EM is seeded per count, without a second BIC search).
 - ``ocsvm``: scikit-learn ``OneClassSVM(nu=0.1, gamma="scale")``, the peer.
 - ``oracle``: the hidden mixture's own log density, thresholded at its ``1 - fallback_tpr``
   quantile (the defaults' 5 %) on the training samples: what a perfect density model reaches
@@ -27,7 +28,7 @@ Methods, all fitted on ``n_train`` stable samples only (one-class, no negatives)
 TPR and FPR are measured on freshly drawn held-out samples (``n_test`` stable, ``n_test``
 unstable), never on the fitting samples. Per dimension: mean and worst (least TPR, largest FPR)
 over the seeds. Target for ``defaults``: TPR >= 0.85 and FPR <= 0.10 in every dimension. The
-seed of a (d, s) pair is ``1000 d + s``; the whole run is deterministic. One core, ~1-2 min.
+seed of a (d, s) pair is ``1000 d + s``; the whole run is deterministic. About 1 min of CPU on one core.
 """
 
 from __future__ import annotations
@@ -103,7 +104,8 @@ def run_case(d: int, seed: int, n_train: int, n_test: int, params: dict) -> dict
     est = StabilityEstimator(**params).fit(X)
     out["defaults"] = dict(zip(("tpr", "fpr"), rates(est.predict, pos, neg)),
                            n_components=int(est.n_components_), seconds=round(time.perf_counter() - t0, 2))
-    eq3 = StabilityEstimator(**params, threshold_bounds="eq3").fit(X)
+    # the count BIC chose above: EM per count is seeded alike, so this is the same mixture
+    eq3 = StabilityEstimator(**params, n_components=est.n_components_, threshold_bounds="eq3").fit(X)
     out["eq3"] = dict(zip(("tpr", "fpr"), rates(eq3.predict, pos, neg)), threshold_rule=eq3.threshold_rule_)
     svm = OneClassSVM(nu=0.1, gamma="scale").fit(X)
     out["ocsvm"] = dict(zip(("tpr", "fpr"), rates(lambda A: (svm.predict(A) > 0).astype(int), pos, neg)))

@@ -164,7 +164,7 @@ def test_eq3_option_clips_and_the_default_does_not():
     assert free.validation_fpr_ <= 0.05 and free.validation_tpr_ >= clipped.validation_tpr_
 
 
-def _hidden_mixture(d, seed, n_fit=1000, n_test=1000):
+def _hidden_mixture(d, seed, n_fit=800, n_test=1000):
     """Fitting samples, held-out stable and held-out unstable samples of a random 3-component GMM
     (means >= 6 apart, stds 0.2-1); unstable: half widened x 5, half shifted by 2 r90 (Mahalanobis),
     as in bench/stability_defaults.py."""
