@@ -19,6 +19,11 @@ CLASSES = ("bottle", "sheet", "other")
 class ObjectSpec(abc.ABC):
     """Base of all object specs. Lengths in metres, mass in kilograms.
 
+    ``crush_limit_n``: the largest normal force (N) one fingertip may press on the object before
+    it crushes or deforms for good (a paper cup, a thin PET bottle); ``None`` for sturdy objects.
+    Only a task's outcome reads it (as :class:`sim.objects.contents.FilledSpec`'s), never a
+    controller.
+
     Subclasses set ``family`` and ``label_class`` and implement :meth:`build`, :meth:`dimensions`
     and :meth:`labels`. The body frame of every object has its origin at the centre of its
     base (the face resting on the table) with z along the object's up axis.
@@ -28,6 +33,7 @@ class ObjectSpec(abc.ABC):
     lateral_friction: float = 0.7
     rgba: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
     notes: str = ""
+    crush_limit_n: float | None = None
 
     family: ClassVar[str] = "object"
     label_class: ClassVar[str] = "other"
@@ -36,6 +42,9 @@ class ObjectSpec(abc.ABC):
         require(bool(self.name), "name", "a non-empty string", self.name)
         require(0 <= self.lateral_friction <= 10, "lateral_friction", "a friction in [0, 10]",
                 self.lateral_friction)
+        require(self.crush_limit_n is None or (isinstance(self.crush_limit_n, (int, float))
+                                               and not isinstance(self.crush_limit_n, bool) and self.crush_limit_n > 0),
+                "crush_limit_n", "a positive force in N or none", self.crush_limit_n)
 
     def replace(self, **changes: Any) -> "ObjectSpec":
         return dataclasses.replace(self, **changes)

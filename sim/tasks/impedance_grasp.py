@@ -116,9 +116,11 @@ def set_body_mass(bullet, body: int, mass_kg: float) -> None:
 
 
 def build_grasp(world, setup: GraspSetup, hand_config: ImpedanceHandConfig = ImpedanceHandConfig(),
-                sensor_config: BioTacConfig = BioTacConfig()) -> Grasp:
-    """Put the object of ``setup`` into a new hand in ``world`` and let it go (see module doc)."""
-    spec = get(setup.object_name)
+                sensor_config: BioTacConfig = BioTacConfig(), spec=None) -> Grasp:
+    """Put the object of ``setup`` into a new hand in ``world`` and let it go (see module doc);
+    ``spec`` (a box, frustum or bottle spec) is the object when given, else the preset or object
+    file ``setup.object_name``."""
+    spec = get(setup.object_name) if spec is None else spec
     if hasattr(spec, "mass"):
         spec = spec.replace(mass=float(setup.mass_kg))
     r = hand_config.fingertip_radius_m
