@@ -208,9 +208,10 @@ def _lookup(data: Any, path: tuple) -> Any:
 
 POPULATION_SEEDS: dict[str, tuple[str, str]] = {
     "pour": ("bottle", "global model, unseen bottles D, E and the juice box together"),
-    "stability": ("stability", "GMM TPR, unseen object (cup)"),
 }
-"""The seed's number beside a population test run of a task: (topic, label) of its row in :data:`COMPARISONS`."""
+"""The seed's number beside a population test run of a task: (topic, label) of its row in :data:`COMPARISONS`
+(a task whose seed reports no success rate of that protocol has none: the stability population measures
+holding under a growing load, which seed 002 gives no rate for; its TPR is another figure)."""
 
 POPULATION_KEYS = ("task", "split", "n_objects", "method", "baseline")
 OUTCOME_KEYS = ("name", "successes", "trials", "rate", "wilson95")
