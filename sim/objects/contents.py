@@ -1,7 +1,7 @@
 """Containers whose contents move: seed 000's paper cup, water bottle and milk boxes, filled.
 
-A filled object is one pybullet multibody. The base is the container (the shape of the rigid
-preset of the same name in :mod:`sim.objects.registry`) carrying the container and the part
+A filled object is one pybullet multibody. The base is the container (the shape of a rigid
+preset of :mod:`sim.objects.registry`, or a rigid spec of its own) carrying the container and the part
 of the contents that moves with it; the moving part of the contents is a point mass on a chain
 of three joints without collision shapes, the standard equivalent-pendulum model of sloshing:
 
@@ -79,11 +79,14 @@ class ContentsSpec:
 
 @dataclass(frozen=True)
 class FilledSpec:
-    """A container preset (``container``, a name in :mod:`sim.objects.registry`) filled to
-    ``total_mass_kg`` with ``contents``. ``crush_limit_n`` is ``None`` for sturdy containers."""
+    """A container filled to ``total_mass_kg`` with ``contents``. ``container`` is a rigid preset's
+    name or rigid object file (:func:`sim.objects.registry.get`), or the rigid spec itself (a
+    box, frustum or bottle; in an object file a nested ``[container]`` table): only its shape
+    is used, its mass and friction are this spec's. ``crush_limit_n`` is ``None`` for sturdy
+    containers."""
 
     name: str
-    container: str
+    container: str | BoxSpec | FrustumSpec | BottleSpec
     total_mass_kg: float
     contents: ContentsSpec
     contact_stiffness_npm: float
@@ -108,8 +111,8 @@ class FilledSpec:
     # -- geometry ------------------------------------------------------------------------------
     @property
     def shape(self) -> ObjectSpec:
-        """The rigid preset giving the container's shape."""
-        return get_preset(self.container)
+        """The rigid spec giving the container's shape (the preset or file it names, or itself)."""
+        return get_preset(self.container) if isinstance(self.container, str) else self.container
 
     @property
     def height_m(self) -> float:
@@ -148,7 +151,7 @@ class FilledSpec:
                                  f"(expected {s.empty_mass_kg:.3f}..{s.empty_mass_kg + s.capacity_m3 * 1000:.3f} kg)")
             _, com, inertia = s.replace(fill_level=float(fill)).mass_properties()
             return com, inertia
-        raise InputError(f"{self.name}: container {self.container!r} is not a box, frustum or bottle")
+        raise InputError(f"{self.name}: container {s.name!r} is not a box, frustum or bottle")
 
     def _shapes(self, bullet, rgba) -> tuple[int, int]:
         s = self.shape

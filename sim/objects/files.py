@@ -9,7 +9,8 @@ other keys are the class's fields, in the same units (SI) and with the same chec
 presets; fields left out take the class's defaults. :func:`to_toml` writes every field, so
 ``load_object`` of its text gives an equal spec (floats exactly), and the same file always gives
 the same object. A filled object's ``container`` names a rigid preset or a rigid object file
-(a relative path is taken from the filled object's file's folder).
+(a relative path is taken from the filled object's file's folder), or is a nested ``[container]``
+table with the fields of a box, frustum or bottle (no ``family`` key: the fields tell which).
 
 Example (``graspchain objects show cup --toml``)::
 

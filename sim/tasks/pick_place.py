@@ -5,8 +5,9 @@ world origin; the gripper starts at the grasp pose, open by ``open_margin_m`` on
 the object; then the route (:mod:`sim.tasks.routes`) moves the gripper while a controller,
 called at every fingertip-sensor sample (70 Hz), commands the width and the force setting.
 Every trial draws (from its seed) the sensor noise and a small perturbation of the grasp:
-height and sideways offsets, object yaw and friction. The controller is told the grasp plan's
-initial grip force (:func:`plan_force`), the force it should close to before the lift.
+height and sideways offsets, object yaw and friction (and the perceived width's error when
+``TrialConfig.width_error_m`` is set). The controller is told the grasp plan's initial grip
+force (:func:`start_force`), the force it should close to before the lift.
 
 Outcomes come from the physics alone, in this order of precedence:
 
@@ -61,7 +62,15 @@ class GripController(Protocol):
 
 @dataclass(frozen=True)
 class TrialConfig:
-    """Physics and outcome thresholds of a trial (SI units)."""
+    """Physics and outcome thresholds of a trial (SI units).
+
+    The grasp plan: ``start_force_n`` ``None`` is the nominal plan of :func:`plan_force` (from
+    the object's nominal mass and friction: Table 4.1's setting, which the robot could not know
+    for an unseen object); a force (N per pad) is a fixed start force, the same for every
+    object, that the controller corrects from its sensors. The open width is the width the
+    robot perceives at the grasp height plus ``open_margin_m`` on each side; the perceived width
+    is the container's width plus a perception error drawn uniformly in ``±width_error_m``.
+    """
 
     timestep_s: float = 1.0 / 280.0
     solver_iterations: int = 100
@@ -76,6 +85,8 @@ class TrialConfig:
     drop_distance_m: float = 0.04
     contact_loss_s: float = 0.25
     plan_margin: float = 1.15
+    start_force_n: float | None = None
+    width_error_m: float = 0.0
     gripper: ParallelGripperConfig = ParallelGripperConfig()
     sensor: FTSensorConfig = FTSensorConfig()
 
@@ -87,6 +98,10 @@ class TrialConfig:
         require(self.drop_distance_m > self.slip_threshold_m, "drop_distance_m",
                 "a distance above slip_threshold_m", self.drop_distance_m)
         require(self.plan_margin > 0, "plan_margin", "a positive factor", self.plan_margin)
+        require(self.start_force_n is None or self.start_force_n > 0, "start_force_n",
+                "a positive force in N or none", self.start_force_n)
+        require(0 <= self.width_error_m < self.open_margin_m, "width_error_m",
+                "a perception error in [0, open_margin_m) m", self.width_error_m)
 
 
 @dataclass
@@ -132,6 +147,12 @@ def plan_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
     shakes and rotations: without reactive control the grasp usually fails (seed 000, 4.1)."""
     mu = config.gripper.pad_friction * spec.lateral_friction
     return config.plan_margin * spec.total_mass_kg * WorldConfig().gravity_mps2 / (2 * mu)
+
+
+def start_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
+    """The grasp plan's initial grip force per pad (N): ``config.start_force_n`` when set, else
+    :func:`plan_force`."""
+    return plan_force(spec, config) if config.start_force_n is None else config.start_force_n
 
 
 def _relative_pose(bullet, tcp, obj):
@@ -182,10 +203,13 @@ def trial_steps(spec: FilledSpec, route: Route, seed: int = 0,
         b.changeDynamics(obj.body, -1, lateralFriction=mu)
         world.run(config.settle_s)
         grasp = np.array([dx, 0.0, spec.grasp_height_m + dz])
-        open_w = min(spec.grasp_width_m + 2 * config.open_margin_m, config.gripper.max_width_m)
+        perceived_w = spec.grasp_width_m
+        if config.width_error_m > 0:  # drawn only then: the nominal plan's trials keep their random streams
+            perceived_w += rng.uniform(-1, 1) * config.width_error_m
+        open_w = min(perceived_w + 2 * config.open_margin_m, config.gripper.max_width_m)
         gripper = ParallelGripper(world, config.gripper, grasp, width_m=open_w)
         sensors = FingertipSensors(gripper, config.sensor, seed=rng, other=obj.body)
-        yield gripper.width(), plan_force(spec, config)
+        yield gripper.width(), start_force(spec, config)
         n_steps = int(round(route.duration_s / config.timestep_s))
         carry = (route.phase_start("lift"), route.phase_start("place"))
         ref_rel = None

@@ -59,6 +59,21 @@ def test_getters_take_files(tmp_path):
         get_filled(str(tmp_path / "cup.toml"))
 
 
+def test_filled_object_with_its_container_inline(tmp_path):
+    box = get("small-milk-box").replace(name="inline-box", size_m=(0.06, 0.08, 0.2))
+    spec = dataclasses.replace(get_filled("small-milk-box"), name="inline", container=box)
+    path = tmp_path / "inline.toml"
+    path.write_text(to_toml(spec))
+    assert "\n[container]\n" in path.read_text()  # a nested table: no second file
+    loaded = load_object(path)
+    assert loaded == spec and loaded.shape == box and loaded.grasp_width_m == 0.08
+    assert _settled(loaded) == _settled(spec)
+    path.write_text(path.read_text().replace("size_m = [0.06, 0.08, 0.2]", "size_m = [0.06, -0.08, 0.2]"))
+    with pytest.raises(FieldError) as err:
+        load_object(path)
+    assert err.value.field == "container" and err.value.source == str(path)
+
+
 @pytest.mark.parametrize("edit, field", [
     (lambda t: t + "colour = 1\n", "colour"),                                  # unknown field
     (lambda t: t.replace("mass = 0.01", 'mass = "light"'), "mass"),            # wrong type

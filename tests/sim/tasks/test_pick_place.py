@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sim.objects.contents import get
-from sim.tasks.pick_place import run_trial, trial_steps
+from sim.tasks.pick_place import TrialConfig, plan_force, run_trial, trial_steps
 from sim.tasks.routes import Keyframe, Route
 
 SHORT = Route("short", [Keyframe(0.0, phase="start"), Keyframe(2.0, phase="grasp"),
@@ -96,3 +96,21 @@ def test_closing_trial_steps_early_closes_its_world():
     world = steps.gi_frame.f_locals["world"]
     steps.close()
     assert world._closed
+
+
+def test_grasp_plan_nominal_or_fixed_start_force_and_perceived_width():
+    spec = get("water-bottle")
+
+    def plan(config):
+        steps = trial_steps(spec, SHORT, seed=4, config=config)
+        try:
+            return next(steps)
+        finally:
+            steps.close()
+
+    width, force = plan(TrialConfig())
+    assert force == plan_force(spec) and width == pytest.approx(spec.grasp_width_m + 0.02, abs=5e-4)
+    assert plan(TrialConfig(start_force_n=5.0))[1] == 5.0  # the same for every object
+    widths = {round(plan(TrialConfig(width_error_m=0.005))[0], 6) for _ in range(2)}
+    assert len(widths) == 1  # seeded
+    assert abs(widths.pop() - width) <= 0.005 + 5e-4
