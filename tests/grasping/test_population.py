@@ -97,3 +97,12 @@ def test_logs_are_not_overwritten_or_mixed(task, tmp_path):
         runner.evaluate(task, "val", 2, trials=0)
     with pytest.raises(InputError, match="--task"):
         runner.evaluate("cook", "val", 2)
+
+
+@pytest.mark.slow
+def test_real_trials_give_the_same_log_on_one_and_two_workers(tmp_path):
+    # the stability task's three arms on one val member, in this process and on two spawned workers
+    one = runner.evaluate("stability", "val", 1, trials=1, log=tmp_path / "one.jsonl")
+    two = runner.evaluate("stability", "val", 1, trials=1, workers=2, log=tmp_path / "two.jsonl")
+    assert (tmp_path / "one.jsonl").read_bytes() == (tmp_path / "two.jsonl").read_bytes()
+    assert _strip(one) == _strip(two) and one["method"]["trials"] == 1 and len(one["others"]) == 1
