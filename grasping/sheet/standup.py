@@ -30,7 +30,7 @@ import numpy as np
 from grasping.sheet.models import SheetModels
 from sim.objects import get as get_object
 from sim.objects.primitives import SheetSpec
-from sim.tasks.sheet import Episode, SheetScene, SheetTaskConfig
+from sim.tasks.sheet import Episode, SheetScene, SheetState, SheetTaskConfig
 
 
 # -- episodes ----------------------------------------------------------------------------------------
@@ -45,6 +45,8 @@ class StandUpResult:
     recoveries: int
     judged_end: bool
     seconds: float
+    failure: str | None = None
+    tilt_deg: float = 0.0
 
 
 def _recoveries(commands: list[tuple[str, float]]) -> int:
@@ -118,20 +120,39 @@ def sheet_preset(name: str) -> SheetSpec:
     return spec
 
 
-def new_scene(name: str, seed: int, config: SheetTaskConfig = SheetTaskConfig()) -> SheetScene:
-    """The workcell of episode ``seed`` with sheet preset ``name`` (the sheet's placement, size
-    and friction drawn from the seed); the caller closes it."""
-    spec = sheet_preset(name)
+def as_sheet(sheet: str | SheetSpec) -> SheetSpec:
+    """``sheet`` itself when it is a :class:`SheetSpec`, else the preset (or object file) it names."""
+    return sheet if isinstance(sheet, SheetSpec) else sheet_preset(sheet)
+
+
+def new_scene(sheet: str | SheetSpec, seed: int, config: SheetTaskConfig = SheetTaskConfig()) -> SheetScene:
+    """The workcell of episode ``seed`` with ``sheet`` (a spec, or a preset name; the sheet's
+    placement, size and friction drawn from the seed); the caller closes it."""
+    spec = as_sheet(sheet)
     return SheetScene(spec, Episode.draw(spec, config, np.random.default_rng([seed, 991])), config, seed=seed)
 
 
-def episode(name: str, models: SheetModels, seed: int, baseline: bool = False,
+def failure_mode(state: SheetState) -> str | None:
+    """Why a scored sheet state is not standing (ground truth, scoring only): ``"fell"`` off the
+    table, ``"slipped"`` out of the fingers (touching neither, on the table), ``"not-upright"``
+    (held, tilted outside 65-115 degrees); ``None`` when it stands."""
+    if state.fallen:
+        return "fell"
+    if not state.held:
+        return "slipped"
+    if not state.vertical:
+        return "not-upright"
+    return None
+
+
+def episode(sheet: str | SheetSpec, models: SheetModels, seed: int, baseline: bool = False,
             config: SheetTaskConfig = SheetTaskConfig(), fixed_lift_m: float | None = None) -> StandUpResult:
-    """One randomised initial grasp + stand-up of object ``name`` with learned models
-    (``baseline``: the every-frame generator; ``fixed_lift_m``: the learned initial grasp, then
-    the blind fixed lift instead of the generator)."""
+    """One randomised initial grasp + stand-up of ``sheet`` (a spec or a preset name) with learned
+    models (``baseline``: the every-frame generator; ``fixed_lift_m``: the learned initial grasp,
+    then the blind fixed lift instead of the generator)."""
     t0 = time.perf_counter()
-    scene = new_scene(name, seed, config)
+    spec = as_sheet(sheet)
+    scene = new_scene(spec, seed, config)
     try:
         d = initial_grasp(scene, models)
         if fixed_lift_m is not None:
@@ -139,10 +160,12 @@ def episode(name: str, models: SheetModels, seed: int, baseline: bool = False,
         else:
             commands, judged = (stand_up_every_frame if baseline else stand_up)(scene, models)
         ok = scene.standing()
+        state = scene.sheet_state()
     finally:
         scene.close()
-    return StandUpResult(object=name, success=ok, d_close_m=d, commands=commands,
-                         recoveries=_recoveries(commands), judged_end=judged, seconds=time.perf_counter() - t0)
+    return StandUpResult(object=spec.name, success=ok, d_close_m=d, commands=commands,
+                         recoveries=_recoveries(commands), judged_end=judged, seconds=time.perf_counter() - t0,
+                         failure=None if ok else failure_mode(state), tilt_deg=state.tilt_deg)
 
 
 def summary(results: list[StandUpResult]) -> dict:
@@ -158,8 +181,9 @@ def summary(results: list[StandUpResult]) -> dict:
 def to_json(result: StandUpResult) -> dict:
     return {"object": result.object, "success": result.success, "d_close_m": round(result.d_close_m, 5),
             "commands": [[m, round(a, 5)] for m, a in result.commands], "recoveries": result.recoveries,
-            "judged_end": result.judged_end, "seconds": round(result.seconds, 2)}
+            "judged_end": result.judged_end, "failure": result.failure, "tilt_deg": round(result.tilt_deg, 1),
+            "seconds": round(result.seconds, 2)}
 
 
-__all__ = ["StandUpResult", "episode", "sheet_preset", "new_scene", "lock_down", "initial_grasp", "stand_up",
+__all__ = ["StandUpResult", "episode", "sheet_preset", "as_sheet", "new_scene", "failure_mode", "lock_down", "initial_grasp", "stand_up",
            "stand_up_every_frame", "stand_up_fixed", "mean_demonstrated_lift", "summary", "to_json"]
