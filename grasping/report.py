@@ -362,14 +362,14 @@ def _is_population(data: dict) -> bool:
 
 
 def population_runs(runs: dict[str, dict], runs_dir: Path) -> dict[str, dict]:
-    """The population test runs among ``runs``: those of that shape; a ``population-*.json``
+    """The population runs (val or test split) among ``runs``: those of that shape; a ``population-*.json``
     of another shape is an error naming the file."""
     out = {}
     for topic, data in runs.items():
         if _is_population(data):
             out[topic] = data
         elif Path(topic).name.startswith("population-"):
-            raise InputError(f"expected a population test run (keys {', '.join(POPULATION_KEYS)}; method and "
+            raise InputError(f"expected a population run (keys {', '.join(POPULATION_KEYS)}; method and "
                              f"baseline with {', '.join(OUTCOME_KEYS)}, wilson95 = [low, high])",
                              source=str(runs_dir / f"{topic}.json"))
     return out
@@ -464,7 +464,7 @@ def _image(name: str, src: Path, alt: str) -> Section:
 
 def _population_section(pops: dict[str, dict]) -> Section:
     esc = html.escape
-    md, body = ["## Population test runs", ""], ["<h2>Population test runs</h2>"]
+    md, body = ["## Population runs (val and test splits)", ""], ["<h2>Population runs (val and test splits)</h2>"]
     if not pops:
         return md + ["no population test runs yet", ""], body + ["<p>no population test runs yet</p>"]
     head = ["task", "run", "split", "objects", "method", "baseline", "seed (published)"]
