@@ -5,6 +5,9 @@
 - ``eval stability --data DIR [--model M] [--svm] [--plots FOLDER]``: TPR/FPR on the held-out
   weights and the unseen cup, ROC AUC, negatives' adaptation breakdown; plots the ROC and the
   density over the first two tactile components.
+- ``eval stability --population val|test --n N [--positives P] [--negatives Q] [--data DIR --svm]``:
+  tactile trials recorded on ``stability-v1`` members, the estimator scored on them
+  (:mod:`grasping.stability.estimator_population`).
 - ``eval adaptation --object cup --runs 5 [--model M]``: the seed's Table II protocol (weight
   added gradually until steady slip), with and without adaptation.
 """
@@ -48,12 +51,25 @@ def register(top, groups) -> None:
     train.set_defaults(func=_train)
 
     ev = groups["eval"].add_parser("stability", help="TPR/FPR and ROC of the stability estimator")
-    ev.add_argument("--data", required=True, help="the tactile dataset folder it was trained on")
+    ev.add_argument("--data", default=None, help="the tactile dataset folder it was trained on (required, except "
+                                                 "with --population without --svm)")
     ev.add_argument("--model", default=DEFAULT_MODEL,
                     help="trained estimator (default: the shipped trained/stability-gmm.npz)")
-    ev.add_argument("--svm", action="store_true", help="also train and score the one-class SVM baseline")
+    ev.add_argument("--svm", action="store_true", help="also train (on --data's training trials) and score the "
+                                                       "one-class SVM baseline")
     ev.add_argument("--plots", default=None, help="folder for the ROC and density PNGs")
     ev.add_argument("--split-seed", type=seed, default=None, help="held-out weight seed (default: the model's)")
+    ev.add_argument("--population", choices=("train", "val", "test"), default=None,
+                    help="instead: record tactile trials on the first --n members of this stability-v1 split and "
+                         "score the estimator on them (issue 25)")
+    ev.add_argument("--n", type=int_in(1, 10_000, "a number of objects"), default=4,
+                    help="population members (default 4)")
+    ev.add_argument("--positives", type=int_in(0, 100, "a trial count"), default=2,
+                    help="positive trials per member (default 2)")
+    ev.add_argument("--negatives", type=int_in(0, 100, "a trial count"), default=2,
+                    help="negative trials per member (default 2)")
+    ev.add_argument("--seed", type=seed, default=0, help="seed of the population trials")
+    ev.add_argument("--out", default=None, help="also write the population figures to this JSON file")
     add_json_flag(ev)
     add_progress_flag(ev)
     ev.set_defaults(func=_eval)
@@ -110,12 +126,18 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
+    from graspchain.errors import InputError
     from grasping.cli.common import emit_json
     from grasping.stability.model import evaluate_stability, strip_curves, training_split_seed
     from learning.stability_pipeline import StabilityPipeline
 
+    if args.data is None and (args.population is None or args.svm):
+        raise InputError("eval stability: --data (the tactile dataset the model was trained on) is required"
+                         + (" for --svm" if args.population else "; or give --population SPLIT"))
     pipe = StabilityPipeline.load(args.model)
     split_seed = training_split_seed(args.model) if args.split_seed is None else args.split_seed
+    if args.population is not None:
+        return _eval_population(args, pipe, split_seed)
     figures = evaluate_stability(pipe, args.data, split_seed, svm=args.svm)
     if args.plots:
         from grasping.stability.plots import plot_density, plot_roc
@@ -132,6 +154,34 @@ def _eval(args: argparse.Namespace) -> int:
             if "svm" in entry:
                 line += f"; SVM TPR {entry['svm']['tpr']:.3f} FPR {entry['svm']['fpr']:.3f}"
             print(line)
+    return 0
+
+
+def _eval_population(args: argparse.Namespace, pipe, split_seed: int) -> int:
+    from graspchain.io import atomic_write_json
+    from grasping.cli.common import emit_json
+    from grasping.stability.data import load_trials, split_trials
+    from grasping.stability.estimator_population import evaluate_population
+    from grasping.stability.model import svm_baseline
+
+    svm, svm_info = None, None
+    if args.svm:
+        svm, svm_info = svm_baseline(pipe, split_trials(load_trials(args.data), split_seed)["train"])
+    total = args.n * (args.positives + args.negatives)
+    with progress_bar(args, total, f"stability estimator on {args.population}", "trial") as bar:
+        figures = evaluate_population(pipe, args.population, args.n, args.positives, args.negatives, args.seed,
+                                      svm=svm, on_trial=lambda t: bar.update(1))
+    figures.update(model=str(args.model), svm=svm_info)
+    if args.out:
+        atomic_write_json(args.out, figures)
+    if args.json:
+        emit_json(figures)
+    else:
+        for name in ("gmm", "svm") if svm is not None else ("gmm",):
+            o = figures["overall"][name]
+            print(f"{name}: TPR {o['tpr_frames']['rate']} FPR {o['fpr_frames']['rate']} (frames); stable trials "
+                  f"accepted {o['stable_trials_accepted']['rate']}, unstable trials missed "
+                  f"{o['unstable_trials_missed']['rate']} ({figures['overall']['trials']} trials, {args.n} objects)")
     return 0
 
 

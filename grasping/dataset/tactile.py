@@ -31,7 +31,7 @@ stops within 3 mm).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -39,17 +39,11 @@ from graspchain.config import require
 from graspchain.errors import InputError
 from graspchain.io import dumps_json
 from graspchain.npz import npz_bytes
-from grasping.stability.trial import StiffnessSchedule, minimal_stable_stiffness, record_trial
-from sim.hands.impedance import Preshape
-from sim.tasks.impedance_grasp import GraspSetup, build_grasp
+from grasping.stability.trial import NEGATIVE_KINDS, TactileProtocol, protocol_trial
 from sim.objects import get
-from sim.tactile import BioTacConfig
 from sim.world import World, WorldConfig
 
 __all__ = ["TactileJob", "make_item", "make_context", "trial_plan", "NEGATIVE_KINDS"]
-
-NEGATIVE_KINDS = ("low-stiffness", "overweight", "loading")
-
 
 @dataclass(frozen=True)
 class TactileJob:
@@ -116,6 +110,11 @@ class TactileJob:
         require(self.split.isidentifier(), "split", "a folder name such as 'trials'", self.split)
 
     @property
+    def protocol(self) -> TactileProtocol:
+        """The per-trial protocol these fields set (:class:`grasping.stability.trial.TactileProtocol`)."""
+        return TactileProtocol(**{f.name: getattr(self, f.name) for f in fields(TactileProtocol)})
+
+    @property
     def trials_per_object_weight(self) -> int:
         return self.trials_per_weight + self.negatives_per_weight
 
@@ -147,44 +146,7 @@ def make_item(spec: TactileJob, index: int, world: World) -> dict[str, bytes]:
     """Run trial ``index`` (see module doc) and return ``{"trial.npz": ..., "trial.json": ...}``."""
     plan = trial_plan(spec, index)
     rng = np.random.default_rng([spec.seed, index])
-    heights = tuple(float(h) for h in rng.uniform(-spec.height_jitter_m, spec.height_jitter_m, 3))
-    preshape = Preshape(spread_m=float(rng.uniform(*spec.spread_m)), heights_m=heights)
-    squeeze = tuple(float(s) for s in rng.uniform(*spec.squeeze_m, 3))
-    sensor_seed = int(rng.integers(2**31))
-    schedule_seed = int(rng.integers(2**31))
-    low_factor = float(rng.uniform(*spec.low_stiffness))
-    over_factor = float(rng.uniform(*spec.overweight))
-    nominal = GraspSetup(plan["object"], plan["nominal_mass_kg"], (1.0, 1.0, 1.0), squeeze, preshape,
-                         sensor_seed=sensor_seed)
-    k_min = minimal_stable_stiffness(world, nominal, *spec.stiffness_search_npm, iterations=spec.search_iterations,
-                                     hold_s=spec.search_hold_s)
-    mass = plan["nominal_mass_kg"]
-    if plan["positive"]:
-        k0 = spec.margin * k_min
-    elif plan["negative_kind"] == "low-stiffness":
-        k0 = low_factor * k_min
-    elif plan["negative_kind"] == "overweight":
-        k0 = spec.margin * k_min
-        mass = over_factor * mass
-    else:
-        k0 = spec.margin * k_min
-    loading = plan["negative_kind"] == "loading"
-    setup = GraspSetup(plan["object"], mass, (k0, k0, k0), squeeze, preshape, sensor_seed=sensor_seed)
-    schedule = None if loading else StiffnessSchedule((k0, k0, k0), spec.duration_s, spec.ramp_to,
-                                                      spec.stiffness_noise, seed=schedule_seed)
-    world.reset(seed=index)
-    sensor = BioTacConfig()
-    grasp = build_grasp(world, setup, sensor_config=sensor)
-    record = record_trial(world, grasp, spec.duration_s, spec.sample_hz, schedule=schedule,
-                          mass_rate_kgps=spec.loading_rate_per_s * plan["nominal_mass_kg"] if loading else 0.0)
-    labels = record.arrays["label"]
-    meta = {**plan, "mass_kg": mass, "k_min_npm": k_min, "initial_stiffness_npm": k0,
-            "squeeze_m": list(squeeze), "preshape": {"spread_m": preshape.spread_m, "heights_m": list(heights)},
-            "rest_length_m": record.arrays["L"][0].tolist() if record.n else None,
-            "samples": record.n, "stable_samples": int(np.sum(labels == 1)),
-            "unstable_samples": int(np.sum(labels == 0)), "lost": record.lost,
-            "lost_at_s": record.lost_at_s, "sensor_seed": sensor_seed, "sensor": asdict(sensor),
-            "schedule_seed": schedule_seed,
-            "label_rule": "1 stable; 0 unstable: lost within 0.5 s, or slip >= 2 mm/s (0.1 s window) with > 3 mm "
-                          "of slip; 2 transient: brief slip under 3 mm"}
+    record, outcome = protocol_trial(world, spec.protocol, rng, plan["object"], plan["nominal_mass_kg"],
+                                     plan["negative_kind"], reset_seed=index)
+    meta = {**plan, **outcome}
     return {"trial.npz": npz_bytes({k: record.arrays[k] for k in sorted(record.arrays)}), "trial.json": dumps_json(meta).encode()}

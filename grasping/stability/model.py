@@ -10,7 +10,8 @@ over every stable sample, negative trials' included) and FPR (unstable samples p
 stable) on the held-out weights of the first three objects and on the unseen
 cup (pooled and per object), the ROC curves, and the adaptation-mode breakdown of the negatives
 (Sec. IV-C); with
-``svm=True`` the one-class SVM baseline is trained on the same data and scored the same way.
+``svm=True`` the one-class SVM baseline (:func:`svm_baseline`) is trained on the same data and
+scored the same way. New objects: :mod:`grasping.stability.estimator_population`.
 """
 
 from __future__ import annotations
@@ -166,6 +167,22 @@ def _roc(scores_pos, scores_neg) -> dict:
             "curve": {"fpr": fpr, "tpr": tpr}}
 
 
+def svm_baseline(pipe: StabilityPipeline, train: list, stride: int = 10,
+                 random_state: int = 0) -> tuple[OneClassSVMBaseline, dict]:
+    """The one-class SVM baseline on ``pipe``'s features, trained on the training trials
+    ``train`` only (their positive frames, every ``stride``-th, and their negatives choose
+    ``nu`` and ``gamma``); returns it and ``{"nu", "gamma", "seconds"}``."""
+    t0 = time.perf_counter()
+    feats = pipe.features_
+
+    def X(kls) -> np.ndarray:
+        return feats.transform(*kls) if kls[0].shape[0] else np.zeros((0, feats.layout.n_features))
+
+    baseline = OneClassSVMBaseline(random_state=random_state)
+    baseline.fit(X(frames(train, "positive", stride)), X(frames(train, "unstable")))
+    return baseline, {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
+
+
 def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: bool = False,
                        stride: int = 10, random_state: int = 0) -> dict:
     """Figures of ``pipe`` (and the SVM baseline) on the test sets of the dataset in ``root``.
@@ -183,10 +200,7 @@ def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: 
             "test": parts["heldout"] + parts["unseen"]}
     baseline = None
     if svm:
-        t0 = time.perf_counter()
-        baseline = OneClassSVMBaseline(random_state=random_state)
-        baseline.fit(X(frames(parts["train"], "positive", stride)), X(frames(parts["train"], "unstable")))
-        svm_info = {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
+        baseline, svm_info = svm_baseline(pipe, parts["train"], stride, random_state)
     out = {"heldout_weights": parts["heldout_weights"], "sets": {}, "estimator": pipe.estimator_.scores()}
     for name, trials in sets.items():
         pos, neg = X(frames(trials, "positive")), X(frames(trials, "unstable"))

@@ -17,6 +17,9 @@
   is lost. :func:`physical_labels` gives the labels once the trial is over. A
   ``controller(grasp, sample) -> None`` called after every sample may change the hand's
   parameters (grasp adaptation); ``mass_rate_kgps`` adds weight gradually (pepper poured in).
+- :func:`protocol_trial`: one whole trial of the data-collection protocol
+  (:class:`TactileProtocol`: configuration drawn, ``K_min`` found, positive ramp or one of the
+  :data:`NEGATIVE_KINDS`), the ``tactile`` job's item and the population evaluation's trial.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ from typing import Callable
 import numpy as np
 
 from graspchain.config import require
+from sim.hands.impedance import Preshape
+from sim.tactile import BioTacConfig
 from sim.tasks.impedance_grasp import Grasp, GraspSetup, SlipMonitor, build_grasp
 
 PROBE_MAX_DISPLACEMENT_M = 0.003
@@ -68,10 +73,11 @@ class StiffnessSchedule:
         return np.asarray(self.initial_npm) * ramp * (1.0 + noise)
 
 
-def probe_stable(world, setup: GraspSetup, hold_s: float = 1.5, sample_hz: float = 100.0) -> bool:
-    """Build ``setup`` in ``world`` (reset with seed 0) and say whether it holds for ``hold_s``."""
+def probe_stable(world, setup: GraspSetup, hold_s: float = 1.5, sample_hz: float = 100.0, spec=None) -> bool:
+    """Build ``setup`` in ``world`` (reset with seed 0) and say whether it holds for ``hold_s``
+    (``spec``: the object, for one that is not a preset; see :func:`build_grasp`)."""
     world.reset(seed=0)
-    grasp = build_grasp(world, setup)
+    grasp = build_grasp(world, setup, spec=spec)
     dt = 1.0 / sample_hz
     steps = max(1, int(round(dt / world.dt)))
     monitor = SlipMonitor(grasp, steps * world.dt)
@@ -84,16 +90,17 @@ def probe_stable(world, setup: GraspSetup, hold_s: float = 1.5, sample_hz: float
 
 
 def minimal_stable_stiffness(world, setup: GraspSetup, low_npm: float, high_npm: float, iterations: int = 7,
-                             hold_s: float = 1.5) -> float:
+                             hold_s: float = 1.5, spec=None) -> float:
     """Least common stiffness (N/m) in ``[low_npm, high_npm]`` that holds ``setup`` (bisection on
-    log K; ``high_npm`` if even that fails, which the caller should treat as "not graspable")."""
+    log K; ``high_npm`` if even that fails, which the caller should treat as "not graspable");
+    ``spec`` as in :func:`probe_stable`."""
     lo, hi = math.log(low_npm), math.log(high_npm)
     with_k = lambda k: dataclasses.replace(setup, stiffness_npm=(k, k, k))  # noqa: E731
-    if not probe_stable(world, with_k(high_npm), hold_s):
+    if not probe_stable(world, with_k(high_npm), hold_s, spec=spec):
         return float(high_npm)
     for _ in range(iterations):
         mid = (lo + hi) / 2.0
-        if probe_stable(world, with_k(math.exp(mid)), hold_s):
+        if probe_stable(world, with_k(math.exp(mid)), hold_s, spec=spec):
             hi = mid
         else:
             lo = mid
@@ -186,3 +193,75 @@ def physical_labels(t, slip_speed, displacement, n_contacts, lost_at_s: float | 
 def _shape(key: str) -> tuple:
     return {"K": (3,), "L": (3,), "S": (57,), "normal_force": (3,), "friction_force": (3, 3),
             "contact_normal": (3, 3), "slip_velocity": (3, 3), "fingertips": (3, 3)}.get(key, ())
+
+
+NEGATIVE_KINDS = ("low-stiffness", "overweight", "loading")
+
+
+@dataclass(frozen=True)
+class TactileProtocol:
+    """The data-collection protocol of one trial (the ``tactile`` job's; lengths m, stiffness
+    N/m, times s): see :func:`protocol_trial`. The defaults are ``datasets/tactile.toml``'s."""
+
+    duration_s: float = 8.0
+    sample_hz: float = 100.0
+    ramp_to: float = 1.25
+    stiffness_noise: float = 0.10
+    margin: float = 1.15
+    height_jitter_m: float = 0.010
+    spread_m: tuple[float, float] = (0.018, 0.026)
+    squeeze_m: tuple[float, float] = (0.005, 0.011)
+    low_stiffness: tuple[float, float] = (0.4, 0.85)
+    overweight: tuple[float, float] = (1.5, 2.5)
+    loading_rate_per_s: float = 0.1
+    stiffness_search_npm: tuple[float, float] = (2.0, 300.0)
+    search_iterations: int = 6
+    search_hold_s: float = 1.0
+
+
+def protocol_trial(world, protocol: TactileProtocol, rng: np.random.Generator, object_name: str,
+                   nominal_mass_kg: float, negative_kind: str | None, reset_seed: int, spec=None,
+                   max_spread_m: float | None = None) -> tuple[TrialRecord, dict]:
+    """One trial of ``protocol`` (the ``tactile`` job's, :mod:`grasping.dataset.tactile`) on
+    ``object_name`` (a preset, or ``spec`` for another object) of weight ``nominal_mass_kg``:
+    a varied configuration (finger heights, spread, capped at ``max_spread_m`` when given, and
+    squeeze drawn from ``rng``), ``K_min`` by bisection in physics, then a positive trial
+    (``negative_kind`` None: ``margin × K_min`` ramped by :class:`StiffnessSchedule`) or a
+    negative one (:data:`NEGATIVE_KINDS`), recorded by :func:`record_trial` in ``world`` reset
+    with ``reset_seed``. Returns the record and the trial's JSON parameters and outcome."""
+    p = protocol
+    heights = tuple(float(h) for h in rng.uniform(-p.height_jitter_m, p.height_jitter_m, 3))
+    spread = float(rng.uniform(*p.spread_m))
+    preshape = Preshape(spread_m=spread if max_spread_m is None else min(spread, max_spread_m), heights_m=heights)
+    squeeze = tuple(float(s) for s in rng.uniform(*p.squeeze_m, 3))
+    sensor_seed = int(rng.integers(2**31))
+    schedule_seed = int(rng.integers(2**31))
+    low_factor = float(rng.uniform(*p.low_stiffness))
+    over_factor = float(rng.uniform(*p.overweight))
+    nominal = GraspSetup(object_name, nominal_mass_kg, (1.0, 1.0, 1.0), squeeze, preshape, sensor_seed=sensor_seed)
+    k_min = minimal_stable_stiffness(world, nominal, *p.stiffness_search_npm, iterations=p.search_iterations,
+                                     hold_s=p.search_hold_s, spec=spec)
+    mass = nominal_mass_kg
+    k0 = (low_factor if negative_kind == "low-stiffness" else p.margin) * k_min
+    if negative_kind == "overweight":
+        mass = over_factor * mass
+    loading = negative_kind == "loading"
+    setup = GraspSetup(object_name, mass, (k0, k0, k0), squeeze, preshape, sensor_seed=sensor_seed)
+    schedule = None if loading else StiffnessSchedule((k0, k0, k0), p.duration_s, p.ramp_to, p.stiffness_noise,
+                                                      seed=schedule_seed)
+    world.reset(seed=reset_seed)
+    sensor = BioTacConfig()
+    grasp = build_grasp(world, setup, sensor_config=sensor, spec=spec)
+    record = record_trial(world, grasp, p.duration_s, p.sample_hz, schedule=schedule,
+                          mass_rate_kgps=p.loading_rate_per_s * nominal_mass_kg if loading else 0.0)
+    labels = record.arrays["label"]
+    meta = {"mass_kg": mass, "k_min_npm": k_min, "initial_stiffness_npm": k0,
+            "squeeze_m": list(squeeze), "preshape": {"spread_m": preshape.spread_m, "heights_m": list(heights)},
+            "rest_length_m": record.arrays["L"][0].tolist() if record.n else None,
+            "samples": record.n, "stable_samples": int(np.sum(labels == 1)),
+            "unstable_samples": int(np.sum(labels == 0)), "lost": record.lost,
+            "lost_at_s": record.lost_at_s, "sensor_seed": sensor_seed, "sensor": dataclasses.asdict(sensor),
+            "schedule_seed": schedule_seed,
+            "label_rule": "1 stable; 0 unstable: lost within 0.5 s, or slip >= 2 mm/s (0.1 s window) with > 3 mm "
+                          "of slip; 2 transient: brief slip under 3 mm"}
+    return record, meta

@@ -25,6 +25,10 @@ def test_bad_inputs_are_one_line_errors_with_exit_code_2(tmp_path):
     code, out, err = _cli("train", "stability", "--data", str(tmp_path), "--tactile-reg-covar", "1.5")
     assert code == 2 and out == "" and "tactile_reg_covar" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+    code, out, err = _cli("eval", "stability", "--json")
+    assert code == 2 and out == "" and "--data" in err and "--population" in err and "Traceback" not in err
+    code, out, err = _cli("eval", "stability", "--population", "val", "--svm", "--json")
+    assert code == 2 and out == "" and "required for --svm" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.slow
