@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 from grasping.stability.data import load_trials, split_trials  # noqa: E402
 from grasping.stability.estimator_population import evaluate_population  # noqa: E402
-from grasping.stability.model import svm_baseline, training_split_seed  # noqa: E402
+from grasping.stability.model import svm_baseline, trained_on, training_split_seed  # noqa: E402
 from learning.stability_pipeline import StabilityPipeline  # noqa: E402
 
 
@@ -40,7 +40,9 @@ def main(argv=None) -> int:
     pipe = StabilityPipeline.load(args.model)
     svm, svm_info = None, None
     if args.data:
-        svm, svm_info = svm_baseline(pipe, split_trials(load_trials(args.data), training_split_seed(args.model))["train"])
+        train = split_trials(load_trials(args.data), training_split_seed(args.model))["train"]
+        svm, svm_info = svm_baseline(pipe, train)
+        svm_info.update(data=args.data, model_trained_on_data=trained_on(pipe, train))
     figures = evaluate_population(pipe, args.split, args.n, args.positives, args.negatives, args.seed, svm=svm)
     figures["svm"] = svm_info
     if args.json:

@@ -162,11 +162,13 @@ def _eval_population(args: argparse.Namespace, pipe, split_seed: int) -> int:
     from grasping.cli.common import emit_json
     from grasping.stability.data import load_trials, split_trials
     from grasping.stability.estimator_population import evaluate_population
-    from grasping.stability.model import svm_baseline
+    from grasping.stability.model import svm_baseline, trained_on
 
     svm, svm_info = None, None
     if args.svm:
-        svm, svm_info = svm_baseline(pipe, split_trials(load_trials(args.data), split_seed)["train"])
+        train = split_trials(load_trials(args.data), split_seed)["train"]
+        svm, svm_info = svm_baseline(pipe, train)
+        svm_info.update(data=str(args.data), model_trained_on_data=trained_on(pipe, train))
     total = args.n * (args.positives + args.negatives)
     with progress_bar(args, total, f"stability estimator on {args.population}", "trial") as bar:
         figures = evaluate_population(pipe, args.population, args.n, args.positives, args.negatives, args.seed,

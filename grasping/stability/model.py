@@ -26,7 +26,7 @@ from grasping.stability.data import frames, load_trials, split_trials
 from learning.grasp_adaptation import adaptation_breakdown
 from learning.ocsvm_baseline import OneClassSVMBaseline
 from learning.roc import auc, rates_at, roc_from_scores, threshold_for_fpr
-from learning.stability import StabilityEstimator
+from learning.stability import StabilityEstimator, data_sha256
 from learning.stability_pipeline import StabilityPipeline
 from learning.tactile_features import GraspFeatures
 
@@ -106,6 +106,14 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig(),
     return pipe, info
 
 
+def fit_and_threshold_trials(train: list, config: StabilityTrainConfig) -> tuple[list, list]:
+    """``(fit, held)``: the training trials the GMM is fitted on and those kept out to choose
+    the threshold (``threshold_trials`` of them, drawn with ``random_state``)."""
+    order = np.random.default_rng(config.random_state).permutation(len(train))
+    n_thr = int(round(config.threshold_trials * len(train)))
+    return [train[i] for i in sorted(order[n_thr:])], [train[i] for i in sorted(order[:n_thr])]
+
+
 def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConfig(),
                   progress=None) -> tuple[StabilityPipeline, dict]:
     """Fit the pipeline on the trials ``train`` (:class:`grasping.stability.data.Trial`).
@@ -118,10 +126,7 @@ def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConf
     ``progress(done, total)`` is called after each component count of the BIC search.
     """
     t0 = time.perf_counter()
-    order = np.random.default_rng(config.random_state).permutation(len(train))
-    n_thr = int(round(config.threshold_trials * len(train)))
-    held = [train[i] for i in sorted(order[:n_thr])]
-    fit = [train[i] for i in sorted(order[n_thr:])]
+    fit, held = fit_and_threshold_trials(train, config)
     pos = frames(fit, "positive", config.stride)
     neg = frames(fit, "unstable")
     feats = GraspFeatures(config.n_tactile_components, tactile_residual=config.tactile_residual)
@@ -181,6 +186,15 @@ def svm_baseline(pipe: StabilityPipeline, train: list, stride: int = 10,
     baseline = OneClassSVMBaseline(random_state=random_state)
     baseline.fit(X(frames(train, "positive", stride)), X(frames(train, "unstable")))
     return baseline, {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def trained_on(pipe: StabilityPipeline, train: list, config: StabilityTrainConfig = StabilityTrainConfig()) -> bool:
+    """Whether ``pipe`` was fitted on the trials ``train`` (with ``config``'s fit/threshold split
+    and stride): the sha256 of their features equals the one the model file stores."""
+    fit, _ = fit_and_threshold_trials(train, config)
+    pos, neg = frames(fit, "positive", config.stride), frames(fit, "unstable")
+    X_neg = pipe.transform(*neg) if neg[0].shape[0] else None
+    return data_sha256(pipe.transform(*pos), X_neg) == pipe.estimator_.data_sha256_
 
 
 def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: bool = False,

@@ -8,7 +8,7 @@ from grasping.dataset.runner import run_job
 from grasping.dataset.spec import load_job
 from grasping.stability.data import load_trials, split_trials
 from grasping.stability.model import (StabilityTrainConfig, evaluate_stability, fit_stability, reg_covar_per_dimension,
-                                      strip_curves, train_stability)
+                                      strip_curves, svm_baseline, train_stability, trained_on)
 from learning.tactile_features import GraspFeatures
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -35,6 +35,15 @@ def test_train_and_evaluate_on_the_tiny_dataset(data):
         for value in entry.values():
             assert not (isinstance(value, dict) and "curve" in value)
     assert np.isfinite(pipe.score_samples(*[np.full((1, 3), 20.0), np.full((1, 3), 0.04), np.zeros((1, 57))])).all()
+
+
+def test_trained_on_recognises_the_fit_data_and_the_svm_baseline_fits_on_given_trials(data):
+    config = StabilityTrainConfig(stride=1, max_components=2)
+    trials = load_trials(data)
+    pipe, _ = fit_stability(trials, config)
+    assert trained_on(pipe, trials, config) and not trained_on(pipe, trials[:1], config)
+    svm, info = svm_baseline(pipe, trials, stride=1)
+    assert info["nu"] in svm.nus and svm.n_features_in_ == pipe.layout.n_features
 
 
 def test_train_without_the_tactile_residual_gives_the_seeds_14_features(data):
