@@ -10,7 +10,8 @@ over every stable sample, negative trials' included) and FPR (unstable samples p
 stable) on the held-out weights of the first three objects and on the unseen
 cup (pooled and per object), the ROC curves, and the adaptation-mode breakdown of the negatives
 (Sec. IV-C); with
-``svm=True`` the one-class SVM baseline is trained on the same data and scored the same way.
+``svm=True`` the one-class SVM baseline (:func:`svm_baseline`) is trained on the same data and
+scored the same way. New objects: :mod:`grasping.stability.estimator_population`.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from grasping.stability.data import frames, load_trials, split_trials
 from learning.grasp_adaptation import adaptation_breakdown
 from learning.ocsvm_baseline import OneClassSVMBaseline
 from learning.roc import auc, rates_at, roc_from_scores, threshold_for_fpr
-from learning.stability import StabilityEstimator
+from learning.stability import StabilityEstimator, data_sha256
 from learning.stability_pipeline import StabilityPipeline
 from learning.tactile_features import GraspFeatures
 
@@ -105,6 +106,14 @@ def train_stability(root, config: StabilityTrainConfig = StabilityTrainConfig(),
     return pipe, info
 
 
+def fit_and_threshold_trials(train: list, config: StabilityTrainConfig) -> tuple[list, list]:
+    """``(fit, held)``: the training trials the GMM is fitted on and those kept out to choose
+    the threshold (``threshold_trials`` of them, drawn with ``random_state``)."""
+    order = np.random.default_rng(config.random_state).permutation(len(train))
+    n_thr = int(round(config.threshold_trials * len(train)))
+    return [train[i] for i in sorted(order[n_thr:])], [train[i] for i in sorted(order[:n_thr])]
+
+
 def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConfig(),
                   progress=None) -> tuple[StabilityPipeline, dict]:
     """Fit the pipeline on the trials ``train`` (:class:`grasping.stability.data.Trial`).
@@ -117,10 +126,7 @@ def fit_stability(train: list, config: StabilityTrainConfig = StabilityTrainConf
     ``progress(done, total)`` is called after each component count of the BIC search.
     """
     t0 = time.perf_counter()
-    order = np.random.default_rng(config.random_state).permutation(len(train))
-    n_thr = int(round(config.threshold_trials * len(train)))
-    held = [train[i] for i in sorted(order[:n_thr])]
-    fit = [train[i] for i in sorted(order[n_thr:])]
+    fit, held = fit_and_threshold_trials(train, config)
     pos = frames(fit, "positive", config.stride)
     neg = frames(fit, "unstable")
     feats = GraspFeatures(config.n_tactile_components, tactile_residual=config.tactile_residual)
@@ -166,6 +172,31 @@ def _roc(scores_pos, scores_neg) -> dict:
             "curve": {"fpr": fpr, "tpr": tpr}}
 
 
+def svm_baseline(pipe: StabilityPipeline, train: list, stride: int = 10,
+                 random_state: int = 0) -> tuple[OneClassSVMBaseline, dict]:
+    """The one-class SVM baseline on ``pipe``'s features, trained on the training trials
+    ``train`` only (their positive frames, every ``stride``-th, and their negatives choose
+    ``nu`` and ``gamma``); returns it and ``{"nu", "gamma", "seconds"}``."""
+    t0 = time.perf_counter()
+    feats = pipe.features_
+
+    def X(kls) -> np.ndarray:
+        return feats.transform(*kls) if kls[0].shape[0] else np.zeros((0, feats.layout.n_features))
+
+    baseline = OneClassSVMBaseline(random_state=random_state)
+    baseline.fit(X(frames(train, "positive", stride)), X(frames(train, "unstable")))
+    return baseline, {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def trained_on(pipe: StabilityPipeline, train: list, config: StabilityTrainConfig = StabilityTrainConfig()) -> bool:
+    """Whether ``pipe`` was fitted on the trials ``train`` (with ``config``'s fit/threshold split
+    and stride): the sha256 of their features equals the one the model file stores."""
+    fit, _ = fit_and_threshold_trials(train, config)
+    pos, neg = frames(fit, "positive", config.stride), frames(fit, "unstable")
+    X_neg = pipe.transform(*neg) if neg[0].shape[0] else None
+    return data_sha256(pipe.transform(*pos), X_neg) == pipe.estimator_.data_sha256_
+
+
 def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: bool = False,
                        stride: int = 10, random_state: int = 0) -> dict:
     """Figures of ``pipe`` (and the SVM baseline) on the test sets of the dataset in ``root``.
@@ -183,10 +214,7 @@ def evaluate_stability(pipe: StabilityPipeline, root, split_seed: int = 0, svm: 
             "test": parts["heldout"] + parts["unseen"]}
     baseline = None
     if svm:
-        t0 = time.perf_counter()
-        baseline = OneClassSVMBaseline(random_state=random_state)
-        baseline.fit(X(frames(parts["train"], "positive", stride)), X(frames(parts["train"], "unstable")))
-        svm_info = {"nu": baseline.nu_, "gamma": baseline.gamma_, "seconds": round(time.perf_counter() - t0, 2)}
+        baseline, svm_info = svm_baseline(pipe, parts["train"], stride, random_state)
     out = {"heldout_weights": parts["heldout_weights"], "sets": {}, "estimator": pipe.estimator_.scores()}
     for name, trials in sets.items():
         pos, neg = X(frames(trials, "positive")), X(frames(trials, "unstable"))
