@@ -466,7 +466,7 @@ def _population_section(pops: dict[str, dict]) -> Section:
     esc = html.escape
     md, body = ["## Population runs (val and test splits)", ""], ["<h2>Population runs (val and test splits)</h2>"]
     if not pops:
-        return md + ["no population test runs yet", ""], body + ["<p>no population test runs yet</p>"]
+        return md + ["no population runs yet", ""], body + ["<p>no population runs yet</p>"]
     head = ["task", "run", "split", "objects", "method", "baseline", "seed (published)"]
     rows = _population_rows(pops)
     md += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -98,7 +98,7 @@ def test_report_shows_every_image_and_every_value_in_full(tmp_path):
     assert "- tpr: 0.9595103" in md and "    - mean_g: 465.123456" in md  # nested: an indented list
     assert "| object | mean_g |" in md and "| box | 363.000001 |" in md  # rows of leaves: a table
     assert "<details><summary>" in page and "0.9595103" in page
-    assert "no population test runs yet" in md and "no population test runs yet" in page
+    assert "no population runs yet" in md and "no population runs yet" in page
 
 
 def test_report_img_folder_option_and_missing_figures(tmp_path):
@@ -129,7 +129,7 @@ def test_report_population_runs_per_task_with_the_seed_number(tmp_path):
         "baseline": _outcome("fixed-force", 12, 20, 0.387, 0.781)}))
     paths = build(runs, tmp_path / "report", {})
     md, page = paths["markdown"].read_text(), paths["html"].read_text()
-    assert "no population test runs yet" not in md
+    assert "no population runs yet" not in md
     pour = next(line for line in md.splitlines() if line.startswith("| pour |"))
     assert pour == ("| pour | population-pour-test | test | 50 | global-bo: 45/50 = 90.0 % (95 % Wilson 78.6-95.7 %) | "
                     "nearest-radius: 30/50 = 60.0 % (95 % Wilson 46.2-72.4 %) | 88 % (target >= 95 %) |")
@@ -142,7 +142,7 @@ def test_report_population_runs_per_task_with_the_seed_number(tmp_path):
 def test_report_refuses_a_population_file_of_another_shape(tmp_path):
     (tmp_path / "runs").mkdir()
     (tmp_path / "runs" / "population-sheet.json").write_text(json.dumps({"task": "sheet", "method": {}}))
-    with pytest.raises(InputError, match="population test run.*wilson95") as err:
+    with pytest.raises(InputError, match="population run.*wilson95") as err:
         build(tmp_path / "runs", tmp_path / "r", {})
     assert "population-sheet.json" in str(err.value)
 
