@@ -150,26 +150,40 @@ def mean_threshold(kind: str, lower: float, sigma_max: float, best: float, xi: f
 
 
 def maximize_acquisition(posterior: DomainPosterior, kind: str, best: float, xi: float = 0.01,
-                         kappa: float = 2.0, prune: bool = True) -> tuple[int, float]:
+                         kappa: float = 2.0, prune: bool = True, exclude=None) -> tuple[int, float]:
     """Flat index and value of the exact maximiser of :func:`score` over the whole domain.
 
     Ties go to the lowest flat index. ``prune=True`` (default) computes the exact std only
     where the bound of the module docstring can reach the maximum; ``prune=False`` evaluates
     every point densely. Both give the same maximiser (up to rounding in exact ties).
+    ``exclude``: flat indices never to return (e.g. the observed points); if it holds every
+    point, the maximiser over the whole domain is returned.
     """
     kind = check_acquisition(kind)
     best = _check_common(posterior, best)
+    size = posterior.domain.size
+    blocked = np.zeros(size, dtype=bool)
+    if exclude is not None:
+        idx = np.asarray(exclude, dtype=int).ravel()
+        if idx.size and (idx.min() < 0 or idx.max() >= size):
+            raise InputError(f"exclude: expected flat indices in [0, {size}), got {idx.min()} ... {idx.max()}")
+        blocked[idx] = True
+        if blocked.all():
+            blocked[:] = False
     if not prune:
         values = evaluate_acquisition(posterior, kind, best, xi, kappa)
+        values[blocked] = -np.inf
         i = int(np.argmax(values))
         return i, float(values[i])
     mean = posterior.mean()
     sigma_max = posterior.prior_std()
-    size = mean.size
-    done = np.zeros(size, dtype=bool)
+    done = blocked.copy()
     state = [-np.inf, -1]                     # best exact value so far, its flat index
 
     def evaluate(batch: np.ndarray) -> None:
+        batch = batch[~blocked[batch]]
+        if batch.size == 0:
+            return
         values = score(kind, mean[batch], posterior.std_at(batch), best, xi, kappa)
         done[batch] = True
         i = int(np.argmax(values))
@@ -183,7 +197,8 @@ def maximize_acquisition(posterior: DomainPosterior, kind: str, best: float, xi:
         return idx if idx.size <= k else np.sort(idx[np.argpartition(key, k - 1)[:k]])
 
     # level 1: the prior std bounds every std, so the bound is a threshold on the mean
-    evaluate(smallest(np.arange(size), mean, TOP_POINTS))
+    free = np.flatnonzero(~blocked)
+    evaluate(smallest(free, mean[free], TOP_POINTS))
     while True:
         cand = np.flatnonzero((mean <= mean_threshold(kind, lower(), sigma_max, best, xi, kappa)) & ~done)
         if cand.size == 0:
@@ -194,10 +209,11 @@ def maximize_acquisition(posterior: DomainPosterior, kind: str, best: float, xi:
     # level 2: a per-point std bound (one more gather pass) for flat or uninformative means
     upper = score_upper_bound(kind, mean, posterior.std_bound(), best, xi, kappa)
     upper[done] = -np.inf
-    evaluate(smallest(np.arange(size), -upper, TOP_POINTS))
+    evaluate(smallest(free, -upper[free], TOP_POINTS))
     cand = np.flatnonzero((upper >= lower()) & ~done)
     if cand.size > DENSE_FRACTION * size:
         values = score(kind, mean, posterior.mean_std()[1], best, xi, kappa)
+        values[blocked] = -np.inf
         i = int(np.argmax(values))
         return i, float(values[i])
     if cand.size:

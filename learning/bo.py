@@ -39,6 +39,9 @@ __all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "maximin_desi
 HISTORY_FORMAT = "graspchain-bo-history"
 INITIAL_DESIGNS = ("random", "maximin")
 HISTORY_VERSION = 1
+LEGACY_CONFIG = {"hyperprior": True, "exclude_observed": False}
+"""Settings added after version 1 histories were first written, with the behaviour those
+histories were made with: :meth:`BayesianOptimizer.from_history` fills them in when absent."""
 
 
 def maximin_design(domain: DiscreteDomain, n: int, random_state: int = 0, candidates: int = 256) -> np.ndarray:
@@ -132,7 +135,8 @@ class BayesianOptimizer:
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
                  n_initial: int | None = None, random_state: int = 0, xi: float = 0.01,
                  kappa: float = 2.0, noise: float | None = None, n_restarts: int = 3,
-                 n_jobs: int | None = None, initial_design: str = "random", min_lengthscale: float = 0.01):
+                 n_jobs: int | None = None, initial_design: str = "random", min_lengthscale: float = 0.01,
+                 hyperprior: bool = True, exclude_observed: bool = False):
         if not isinstance(domain, DiscreteDomain):
             raise InputError(f"BayesianOptimizer: expected a DiscreteDomain, got {type(domain).__name__}")
         if prior_mean is not None and not callable(prior_mean):
@@ -152,6 +156,12 @@ class BayesianOptimizer:
             raise InputError(f"initial_design: expected one of {', '.join(INITIAL_DESIGNS)}, got {initial_design!r}")
         self.initial_design = initial_design
         self.min_lengthscale = _number_at_least(min_lengthscale, 0.01, "min_lengthscale")
+        if not isinstance(hyperprior, (bool, np.bool_)):
+            raise InputError(f"hyperprior: expected True or False, got {hyperprior!r}")
+        if not isinstance(exclude_observed, (bool, np.bool_)):
+            raise InputError(f"exclude_observed: expected True or False, got {exclude_observed!r}")
+        self.hyperprior = bool(hyperprior)
+        self.exclude_observed = bool(exclude_observed)
         self._initial_domain = domain
         self._domain = domain
         self._X: list[np.ndarray] = []
@@ -192,7 +202,8 @@ class BayesianOptimizer:
                 "random_state": self.random_state, "xi": self.xi, "kappa": self.kappa,
                 "noise": self.noise, "n_restarts": self.n_restarts,
                 "prior_mean": _describe_prior(self.prior_mean), "initial_design": self.initial_design,
-                "min_lengthscale": self.min_lengthscale}
+                "min_lengthscale": self.min_lengthscale, "hyperprior": self.hyperprior,
+                "exclude_observed": self.exclude_observed}
 
     # ------------------------------------------------------------------ model
     def fit(self) -> GaussianProcess:
@@ -203,7 +214,7 @@ class BayesianOptimizer:
             gp = GaussianProcess(self.kernel, bounds=(self._initial_domain.lower, self._initial_domain.upper),
                                  noise_variance=self.noise, n_restarts=self.n_restarts,
                                  prior_mean=self.prior_mean, random_state=self.random_state,
-                                 min_lengthscale=self.min_lengthscale)
+                                 min_lengthscale=self.min_lengthscale, hyperprior=self.hyperprior)
             self._gp = gp.fit(self.X, self.y)
         return self._gp
 
@@ -251,11 +262,18 @@ class BayesianOptimizer:
                 index, how, value = int(np.argmin(prior)), "prior-minimum", float(np.min(prior))
         else:
             index, value = maximize_acquisition(self.posterior(), self.acquisition, best=min(self._y),
-                                                xi=self.xi, kappa=self.kappa)
+                                                xi=self.xi, kappa=self.kappa, exclude=self._observed_indices())
             how = self.acquisition
         self.last_ask = {"index": index, "how": how, "acquisition": value,
                          "seconds": time.perf_counter() - start}
         return index
+
+    def _observed_indices(self) -> np.ndarray | None:
+        """Flat indices (current domain) of the observed points inside it, if they are excluded."""
+        if not self.exclude_observed:
+            return None
+        inside = [x for x in self._X if self._domain.contains(x)]
+        return np.array([self._domain.index_of(x) for x in inside], dtype=int)
 
     def ask(self) -> np.ndarray:
         """The next point to evaluate, a domain point ``(d,)`` (does not change the state)."""
@@ -364,6 +382,8 @@ class BayesianOptimizer:
             domain = DiscreteDomain(header["domain"]["axes"])
         except (KeyError, TypeError):
             raise InputError("from_history: expected 'config' and 'domain': {'axes': [...]}") from None
+        for key, value in LEGACY_CONFIG.items():   # keys a history written before them lacks
+            config.setdefault(key, value)
         described = config.pop("prior_mean", None)
         if described is not None and prior_mean is None:
             raise InputError(f"from_history: the run used a prior mean ({described}); pass prior_mean=")

@@ -143,3 +143,29 @@ def test_mean_threshold_inverts_the_bound(kind):
         m = mean_threshold(kind, lower, sigma, best)
         assert np.all(upper[means > m] < lower)
         assert np.all(upper[means <= m - 1e-6] >= lower - 1e-12)
+
+
+@pytest.mark.parametrize("kind", ["ei", "pi", "lcb"])
+def test_excluded_points_are_never_returned(kind, monkeypatch):
+    """``exclude`` (the observed points, as BayesianOptimizer passes them): the maximiser of the
+    dense evaluation over the other points, on every pruning path; all excluded: plain argmax."""
+    import learning.acquisition as acq
+
+    rng = np.random.default_rng(11)
+    X = DOMAIN.points()[rng.choice(DOMAIN.size, 12, replace=False)]
+    y = np.sin(4 * X[:, 0]) + X[:, 1] + 0.1 * rng.standard_normal(12)
+    gp = GaussianProcess(bounds=(DOMAIN.lower, DOMAIN.upper), n_restarts=1).fit(X, y)
+    post = DomainPosterior(gp, DOMAIN, chunk_points=500)
+    values = evaluate_acquisition(post, kind, y.min())
+    top = np.argsort(-values)[:40]                # block the 40 best points
+    expected = int(np.argmax(np.where(np.isin(np.arange(DOMAIN.size), top), -np.inf, values)))
+    assert maximize_acquisition(post, kind, y.min(), exclude=top)[0] == expected
+    assert maximize_acquisition(post, kind, y.min(), exclude=top, prune=False)[0] == expected
+    monkeypatch.setattr(acq, "LEVEL2_POINTS", 10)
+    assert maximize_acquisition(post, kind, y.min(), exclude=top)[0] == expected
+    monkeypatch.setattr(acq, "DENSE_FRACTION", 0.0)
+    assert maximize_acquisition(post, kind, y.min(), exclude=top)[0] == expected
+    everything = np.arange(DOMAIN.size)
+    assert maximize_acquisition(post, kind, y.min(), exclude=everything)[0] == int(np.argmax(values))
+    with pytest.raises(InputError, match="exclude"):
+        maximize_acquisition(post, kind, y.min(), exclude=[DOMAIN.size])

@@ -153,6 +153,7 @@ def test_predict_and_best_observed():
     ({"n_initial": -1}, "n_initial"), ({"random_state": 1.5}, "random_state"),
     ({"xi": -0.1}, "xi"), ({"kappa": "big"}, "kappa"), ({"noise": -1.0}, "noise"),
     ({"prior_mean": 3}, "prior_mean"), ({"n_jobs": 0}, "n_jobs"),
+    ({"hyperprior": "yes"}, "hyperprior"), ({"exclude_observed": 1}, "exclude_observed"),
 ])
 def test_bad_config_raises(kwargs, match):
     with pytest.raises(InputError, match=match):
@@ -204,3 +205,40 @@ def test_maximin_design_starts_at_the_centre_and_fills_the_domain():
     assert opt.config()["initial_design"] == "maximin"
     with pytest.raises(InputError):
         BayesianOptimizer(d, initial_design="sobol")
+
+
+SMALL = DiscreteDomain.from_ranges([(0.0, 0.4, 0.1), (0.0, 0.3, 0.1), (0.0, 0.2, 0.1)])   # 60 points
+
+
+def test_exclude_observed_never_asks_an_observed_point_while_unobserved_remain():
+    """Noisy objective whose best region is a single point: with ``exclude_observed`` every ask
+    is a new point until all 60 are observed; then asks may repeat (still domain points)."""
+    rng = np.random.default_rng(0)
+
+    def noisy(x):
+        return float(100.0 - 400.0 * np.exp(-np.sum((np.asarray(x) - 0.2) ** 2) / 0.01) + 30 * rng.standard_normal())
+
+    opt = BayesianOptimizer(SMALL, random_state=0, n_restarts=0, exclude_observed=True)
+    seen = set()
+    for _ in range(SMALL.size):
+        i = opt.ask_index()
+        assert i not in seen
+        seen.add(i)
+        opt.tell(SMALL.point(i), noisy(SMALL.point(i)))
+    assert SMALL.contains(opt.ask())
+    legacy = BayesianOptimizer(SMALL, random_state=0, n_restarts=0, exclude_observed=False)
+    for x, y in zip(opt.X[:30], opt.y[:30]):
+        legacy.tell(x, y)
+    assert legacy.config()["exclude_observed"] is False
+
+
+def test_history_without_the_issue23_keys_replays_the_old_settings():
+    """A version-1 history written before ``hyperprior``/``exclude_observed`` existed (its config
+    lacks them) is rebuilt with the settings it was made with, not with today's defaults."""
+    opt = _run(BayesianOptimizer(DOMAIN, random_state=2, n_restarts=1, hyperprior=True, exclude_observed=False), 7)
+    records = opt.history_records()
+    for key in ("hyperprior", "exclude_observed"):
+        del records[0]["config"][key]
+    again = BayesianOptimizer.from_history(records)
+    assert again.hyperprior is True and again.exclude_observed is False
+    np.testing.assert_array_equal(again.ask(), opt.ask())
