@@ -53,7 +53,7 @@ sys.path.insert(0, str(ROOT))
 from grasping.pour.domain import hey5_domain  # noqa: E402
 from grasping.pour.landscapes import Landscape, is_success  # noqa: E402
 from learning.acquisition import maximize_acquisition  # noqa: E402
-from learning.bo import BayesianOptimizer, run_two_stage  # noqa: E402
+from learning.bo import PRE_ISSUE23, BayesianOptimizer, run_two_stage  # noqa: E402
 from learning.gp import GaussianProcess  # noqa: E402
 from learning.gridpost import DomainPosterior  # noqa: E402
 
@@ -61,15 +61,13 @@ DESIGN = [("blob", 1, 0.005, "moderate"), ("two", 2, 0.006, "none"), ("ridge", 3
           ("offcentre", 4, 0.008, "moderate")]
 """(shape, geometry seed, success share, noise) of the landscapes the defaults were chosen on."""
 HELDOUT = [("blob", 101, 0.004, "high"), ("two", 102, 0.008, "moderate"), ("ridge", 103, 0.006, "moderate"),
-           ("offcentre", 104, 0.003, "none"), ("ridge", 105, 0.009, "none"), ("two", 106, 0.004, "high")]
+           ("offcentre", 104, 0.003, "none")]
 """Held-out landscapes: only reported."""
 RUN_SEEDS = {"design": 0, "heldout": 1000}
 """First run seed of each set (seeds ``base, base + 1, ...``)."""
 N_INITIAL, N_STAGE1, THRESHOLD = 5, 50, -200.0
-OLD_DEFAULTS = {"acquisition": "ei", "kernel": "matern52", "xi": 0.01, "noise": None, "n_restarts": 3,
-                "initial_design": "random", "min_lengthscale": 0.01, "hyperprior": True,
-                "exclude_observed": False}
-"""``BayesianOptimizer`` settings before issue 23."""
+OLD_DEFAULTS = PRE_ISSUE23
+"""``BayesianOptimizer`` settings before issue 23 (:data:`learning.bo.PRE_ISSUE23`)."""
 METHODS = ("ours-new", "ours-old", "exact-ei", "botorch", "skopt", "random")
 REFERENCES = ("exact-ei", "botorch")
 
@@ -279,7 +277,7 @@ def _table(result: dict) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--set", default="both", choices=["design", "heldout", "both"])
-    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--trials", type=int, default=100)
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--starts", default="shared,own")

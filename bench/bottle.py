@@ -43,7 +43,7 @@ from grasping.pour.episodes import Episode, run_episode  # noqa: E402
 from graspchain.io import TrialLog  # noqa: E402
 from grasping.pour.jobs import _summary, evaluate, resolve_policy, run_samples, train_bo  # noqa: E402
 from grasping.pour.domain import hey5_domain  # noqa: E402
-from learning.bo import BayesianOptimizer  # noqa: E402
+from learning.bo import PRE_ISSUE23, BayesianOptimizer  # noqa: E402
 from sim.objects.squeezable import SEED001_BOTTLES, measure_force_deflection, squeezable  # noqa: E402
 from sim.tasks.pour import SUCCESS_PENALTY  # noqa: E402
 from sim.world import World  # noqa: E402
@@ -305,7 +305,7 @@ def bench_acquisition(repeats: int = 3) -> dict:
             continue
         X = np.vstack([run_samples(p)[0] for p in paths])
         y = np.concatenate([run_samples(p)[1] for p in paths])
-        opt = BayesianOptimizer(domain, n_initial=0)
+        opt = BayesianOptimizer(domain, n_initial=0, **PRE_ISSUE23)
         for x, v in zip(X, y):
             opt.tell(x, v)
         walls, cpus, loads = [], [], []

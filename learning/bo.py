@@ -34,12 +34,20 @@ from learning.kernels import check_kernel
 from learning.optimizer import MINIMIZE, Observation, best_index, observation
 from learning.threads import resolve_jobs
 
-__all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "maximin_design", "HISTORY_FORMAT"]
+__all__ = ["DiscreteDomain", "BayesianOptimizer", "run_two_stage", "maximin_design", "HISTORY_FORMAT", "PRE_ISSUE23",
+           "sobol_design"]
 
 HISTORY_FORMAT = "graspchain-bo-history"
-INITIAL_DESIGNS = ("random", "maximin")
+INITIAL_DESIGNS = ("random", "maximin", "sobol")
+SOBOL_POINTS = 1024
+"""Length of the cached Sobol sequence (initial design ``"sobol"`` and ``explore_while_flat``)."""
 HISTORY_VERSION = 1
-LEGACY_CONFIG = {"hyperprior": True, "exclude_observed": False}
+PRE_ISSUE23 = {"acquisition": "ei", "kernel": "matern52", "xi": 0.01, "kappa": 2.0, "noise": None,
+               "n_restarts": 3, "initial_design": "random", "min_lengthscale": 0.01, "hyperprior": True,
+               "exclude_observed": False, "explore_while_flat": False}
+"""The :class:`BayesianOptimizer` defaults before issue 23: callers whose shipped figures and
+trained models were made with them pass them explicitly (``BayesianOptimizer(d, **PRE_ISSUE23)``)."""
+LEGACY_CONFIG = {"hyperprior": True, "exclude_observed": False, "explore_while_flat": False}
 """Settings added after version 1 histories were first written, with the behaviour those
 histories were made with: :meth:`BayesianOptimizer.from_history` fills them in when absent."""
 
@@ -75,6 +83,35 @@ def maximin_design(domain: DiscreteDomain, n: int, random_state: int = 0, candid
             flat = int(rng.integers(domain.size))
         out.append(flat)
     return np.array(out, dtype=int)
+
+
+def sobol_design(domain: DiscreteDomain, n: int, random_state: int = 0) -> np.ndarray:
+    """Flat indices of the first ``n`` distinct grid points of the scrambled Sobol sequence of
+    seed ``random_state`` (Owen scrambling, :class:`scipy.stats.qmc.Sobol`), each unit-cube
+    point snapped to the grid cell it falls in; a point landing on an already taken grid point
+    is skipped. Nested: the first ``k`` of ``sobol_design(d, n)`` are ``sobol_design(d, k)``."""
+    from scipy.stats import qmc
+
+    n = min(int(n), domain.size)
+    out: list[int] = []
+    if n <= 0:
+        return np.zeros(0, dtype=int)
+    m = max(1, int(np.ceil(np.log2(2 * n))))
+    taken: set[int] = set()
+    while True:
+        u = qmc.Sobol(domain.ndim, scramble=True, seed=int(random_state)).random_base2(m)
+        out, taken = [], set()
+        shape = np.array(domain.shape)
+        cells = np.minimum(np.floor(u * shape).astype(int), shape - 1)
+        for flat in np.ravel_multi_index(cells.T, domain.shape):
+            if int(flat) not in taken:
+                taken.add(int(flat))
+                out.append(int(flat))
+                if len(out) == n:
+                    return np.array(out, dtype=int)
+        if m >= 30:
+            return np.array(out, dtype=int)
+        m += 1
 
 
 def _int_at_least(value: object, low: int, what: str) -> int:
@@ -123,9 +160,19 @@ class BayesianOptimizer:
             the domain) or ``"maximin"`` (a space-filling design: the domain's centre, then a
             Latin hypercube of the other ``n_initial - 1`` points, the one of 256 seeded
             candidates whose smallest pairwise distance, centre included, in the unit cube is
-            largest; snapped to the grid).
+            largest; snapped to the grid) or ``"sobol"`` (the first points of a scrambled Sobol
+            sequence, :func:`sobol_design`).
         min_lengthscale: lower bound of the GP's fitted lengthscales (fractions of the domain
             width; see :class:`~learning.gp.GaussianProcess`).
+        hyperprior: the GP's weak log-normal hyperpriors (MAP); ``False``: maximum marginal
+            likelihood.
+        exclude_observed: the acquisition never returns a point of the current domain already
+            observed (while unobserved ones remain).
+        explore_while_flat: after the initial points and without a prior mean, while every
+            observed value is the same (e.g. only +100 failures), ask the next unobserved point
+            of the Sobol sequence of ``random_state`` (:func:`sobol_design`) instead of the
+            acquisition: on a constant surrogate EI only maximises the std, which sends it to
+            the corners of the grid.
     """
 
     direction = MINIMIZE
@@ -135,8 +182,8 @@ class BayesianOptimizer:
                  prior_mean: Callable[[np.ndarray], np.ndarray] | None = None,
                  n_initial: int | None = None, random_state: int = 0, xi: float = 0.01,
                  kappa: float = 2.0, noise: float | None = None, n_restarts: int = 3,
-                 n_jobs: int | None = None, initial_design: str = "random", min_lengthscale: float = 0.01,
-                 hyperprior: bool = True, exclude_observed: bool = False):
+                 n_jobs: int | None = None, initial_design: str = "sobol", min_lengthscale: float = 0.01,
+                 hyperprior: bool = True, exclude_observed: bool = True, explore_while_flat: bool = True):
         if not isinstance(domain, DiscreteDomain):
             raise InputError(f"BayesianOptimizer: expected a DiscreteDomain, got {type(domain).__name__}")
         if prior_mean is not None and not callable(prior_mean):
@@ -158,8 +205,10 @@ class BayesianOptimizer:
         self.min_lengthscale = _number_at_least(min_lengthscale, 0.01, "min_lengthscale")
         if not isinstance(hyperprior, (bool, np.bool_)):
             raise InputError(f"hyperprior: expected True or False, got {hyperprior!r}")
-        if not isinstance(exclude_observed, (bool, np.bool_)):
-            raise InputError(f"exclude_observed: expected True or False, got {exclude_observed!r}")
+        for name, flag in (("exclude_observed", exclude_observed), ("explore_while_flat", explore_while_flat)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise InputError(f"{name}: expected True or False, got {flag!r}")
+        self.explore_while_flat = bool(explore_while_flat)
         self.hyperprior = bool(hyperprior)
         self.exclude_observed = bool(exclude_observed)
         self._initial_domain = domain
@@ -170,6 +219,7 @@ class BayesianOptimizer:
         self._gp: GaussianProcess | None = None
         self._prior_cache: tuple[DiscreteDomain, np.ndarray] | None = None
         self._initial_cache: tuple[DiscreteDomain, np.ndarray] | None = None
+        self._sobol_cache: tuple[DiscreteDomain, np.ndarray] | None = None
         self.last_ask: dict = {}
 
     # ------------------------------------------------------------------ state
@@ -203,7 +253,7 @@ class BayesianOptimizer:
                 "noise": self.noise, "n_restarts": self.n_restarts,
                 "prior_mean": _describe_prior(self.prior_mean), "initial_design": self.initial_design,
                 "min_lengthscale": self.min_lengthscale, "hyperprior": self.hyperprior,
-                "exclude_observed": self.exclude_observed}
+                "exclude_observed": self.exclude_observed, "explore_while_flat": self.explore_while_flat}
 
     # ------------------------------------------------------------------ model
     def fit(self) -> GaussianProcess:
@@ -241,10 +291,24 @@ class BayesianOptimizer:
             k = min(self.n_initial, self._domain.size)
             if self.initial_design == "maximin":
                 idx = maximin_design(self._domain, k, self.random_state)
+            elif self.initial_design == "sobol":
+                idx = self._sobol()[:k]
             else:
                 idx = np.random.default_rng(self.random_state).choice(self._domain.size, size=k, replace=False)
             self._initial_cache = (self._domain, idx)
         return self._initial_cache[1]
+
+    def _sobol(self) -> np.ndarray:
+        if self._sobol_cache is None or self._sobol_cache[0] is not self._domain:
+            self._sobol_cache = (self._domain, sobol_design(self._domain, SOBOL_POINTS, self.random_state))
+        return self._sobol_cache[1]
+
+    def _flat_point(self) -> int | None:
+        """The next unobserved Sobol point while all observations are equal, else ``None``."""
+        if not self.explore_while_flat or self.prior_mean is not None or not self._y or np.ptp(self._y) > 0:
+            return None
+        observed = {self._domain.index_of(x) for x in self._X if self._domain.contains(x)}
+        return next((int(i) for i in self._sobol() if int(i) not in observed), None)
 
     def ask_index(self) -> int:
         """Flat index (in the current domain) of the next point to evaluate."""
@@ -252,7 +316,8 @@ class BayesianOptimizer:
         n = len(self._y)
         initial = self._initial_indices()
         if n < initial.size:
-            index, how, value = int(initial[n]), "random", None
+            index, value = int(initial[n]), None
+            how = "sobol" if self.initial_design == "sobol" else "random"
         elif n == 0:
             if self.prior_mean is None:   # n_initial = 0 and no prior: nothing to go on
                 rng = np.random.default_rng(self.random_state)
@@ -260,6 +325,8 @@ class BayesianOptimizer:
             else:
                 prior = self._prior_values()
                 index, how, value = int(np.argmin(prior)), "prior-minimum", float(np.min(prior))
+        elif (flat := self._flat_point()) is not None:
+            index, how, value = flat, "flat-sobol", None
         else:
             index, value = maximize_acquisition(self.posterior(), self.acquisition, best=min(self._y),
                                                 xi=self.xi, kappa=self.kappa, exclude=self._observed_indices())

@@ -31,7 +31,7 @@ from grasping.pour.episodes import (Episode, EpisodeConfig, observe, placement, 
                                     validation_episodes)
 from grasping.pour.policy import ROBUST_KAPPA
 from grasping.pour.domain import hey5_domain
-from learning.bo import BayesianOptimizer, run_two_stage
+from learning.bo import PRE_ISSUE23, BayesianOptimizer, run_two_stage
 from learning.domain import DiscreteDomain
 from learning.global_model import GlobalModel
 from sim.objects.squeezable import squeezable
@@ -134,8 +134,8 @@ def train_bo(bottle: str, log_path, *, seed: int = 0, resume: bool = False, n_in
     job = {"kind": "bo", "bottle": bottle, "seed": int(seed), "schedule": [n_initial, n_stage1, n_stage2],
            "acquisition": acquisition, "initial_design": initial_design}
     log, records = _open_log(log_path, job, resume)
-    opt = BayesianOptimizer(hey5_domain(), acquisition=acquisition, n_initial=n_initial, random_state=int(seed),
-                            initial_design=initial_design)
+    settings = dict(PRE_ISSUE23, acquisition=acquisition, initial_design=initial_design)
+    opt = BayesianOptimizer(hey5_domain(), n_initial=n_initial, random_state=int(seed), **settings)
     _run_bo(opt, log, records, job, bottle, seed, n_stage1, n_stage2, config, f"bo {bottle}", progress)
     return _run_report(log, opt)
 
@@ -145,7 +145,7 @@ def _run_report(log: TrialLog, opt: BayesianOptimizer) -> dict:
     trials = [r for r in records if r.get("event") == "trial"]
     theta, pred = predicted_optimum(opt)
     shrink = next((r for r in records if r.get("event") == "shrink"), None)
-    asks = [r["ask"]["seconds"] for r in trials if r.get("ask", {}).get("how") not in (None, "random")]
+    asks = [r["ask"]["seconds"] for r in trials if r.get("ask", {}).get("how") not in (None, "random", "sobol", "flat-sobol")]
     return {"log": str(log.path), **_summary(trials), "predicted_optimum": theta.tolist(),
             "predicted_penalty": pred, "shrink": shrink,
             "mean_trial_wall_s": float(np.mean([r["episode"].get("wall_time_s", 0.0) for r in trials])) if trials else None,
@@ -235,7 +235,7 @@ def finetune(bottle: str, model_path, log_path, *, trials: int = 20, seed: int =
            "model": str(model_path), "radius_m": round(radius, 6)}
     log, records = _open_log(log_path, job, resume)
     prior = model.prior_for(job["radius_m"])
-    opt = BayesianOptimizer(hey5_domain(), prior_mean=prior, random_state=int(seed))
+    opt = BayesianOptimizer(hey5_domain(), prior_mean=prior, random_state=int(seed), **PRE_ISSUE23)
     before = model.best_for(job["radius_m"], kappa=ROBUST_KAPPA)
     _run_bo(opt, log, records, job, bottle, seed, int(trials), 0, config, f"finetune {bottle}", progress)
     report = _run_report(log, opt)

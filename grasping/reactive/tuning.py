@@ -49,7 +49,7 @@ from graspchain.io import atomic_write_text, read_json
 from graspchain.modelfile import load_arrays, save_arrays
 from graspchain.paths import TRAINED_DIR
 from grasping.reactive.controller import STATE_NAMES, FixedForceController, ReactiveConfig, ReactiveController
-from learning.bo import BayesianOptimizer
+from learning.bo import PRE_ISSUE23, BayesianOptimizer
 from learning.domain import DiscreteDomain
 from sim.objects.contents import get as get_object
 from sim.tasks.pick_place import OUTCOMES, TrialConfig, run_trial
@@ -68,10 +68,10 @@ two grid steps of a 21-point axis, as a fraction of the axis."""
 
 
 def _optimiser(domain: DiscreteDomain, settings: dict, seed: int) -> BayesianOptimizer:
-    return BayesianOptimizer(domain, acquisition=settings["acquisition"], kernel=settings["kernel"],
-                             n_initial=settings.get("n_initial", 0),
-                             initial_design=settings.get("initial_design", "random"),
-                             min_lengthscale=settings.get("min_lengthscale", 0.01), random_state=int(seed))
+    pinned = dict(PRE_ISSUE23, acquisition=settings["acquisition"], kernel=settings["kernel"],
+                  initial_design=settings.get("initial_design", "random"),
+                  min_lengthscale=settings.get("min_lengthscale", 0.01))
+    return BayesianOptimizer(domain, n_initial=settings.get("n_initial", 0), random_state=int(seed), **pinned)
 
 
 @dataclass(frozen=True)

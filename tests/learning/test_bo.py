@@ -9,7 +9,7 @@ import pytest
 
 from graspchain.errors import InputError
 from grasping.pour.domain import hey5_domain
-from learning.bo import BayesianOptimizer, DiscreteDomain, maximin_design, run_two_stage
+from learning.bo import PRE_ISSUE23, BayesianOptimizer, DiscreteDomain, maximin_design, run_two_stage, sobol_design
 
 DOMAIN = DiscreteDomain.from_ranges([(1.6, 3.6, 0.1), (1.6, 3.0, 0.1), (-0.015, 0.015, 0.005)])
 
@@ -29,9 +29,9 @@ def _run(opt, n):
 
 
 def test_initial_points_are_random_domain_points_and_seeded():
-    a = BayesianOptimizer(DOMAIN, random_state=1)
-    b = BayesianOptimizer(DOMAIN, random_state=1)
-    c = BayesianOptimizer(DOMAIN, random_state=2)
+    a = BayesianOptimizer(DOMAIN, random_state=1, initial_design="random")
+    b = BayesianOptimizer(DOMAIN, random_state=1, initial_design="random")
+    c = BayesianOptimizer(DOMAIN, random_state=2, initial_design="random")
     pa, pc = [], []
     for _ in range(5):
         xa, xb, xc = a.ask(), b.ask(), c.ask()
@@ -204,7 +204,7 @@ def test_maximin_design_starts_at_the_centre_and_fills_the_domain():
     np.testing.assert_allclose(opt.ask(), pts[0])
     assert opt.config()["initial_design"] == "maximin"
     with pytest.raises(InputError):
-        BayesianOptimizer(d, initial_design="sobol")
+        BayesianOptimizer(d, initial_design="lhs")
 
 
 SMALL = DiscreteDomain.from_ranges([(0.0, 0.4, 0.1), (0.0, 0.3, 0.1), (0.0, 0.2, 0.1)])   # 60 points
@@ -242,3 +242,29 @@ def test_history_without_the_issue23_keys_replays_the_old_settings():
     again = BayesianOptimizer.from_history(records)
     assert again.hyperprior is True and again.exclude_observed is False
     np.testing.assert_array_equal(again.ask(), opt.ask())
+
+
+def test_issue23_defaults():
+    """The defaults chosen on the synthetic landscapes (docs/bo.md, issue 23): Sobol initial
+    points, Sobol exploration while every observation is equal, EI that skips observed points;
+    PRE_ISSUE23 gives back the old optimiser exactly."""
+    opt = BayesianOptimizer(DOMAIN, random_state=4, n_restarts=1)
+    assert {k: v for k, v in opt.config().items() if k in PRE_ISSUE23} == dict(
+        PRE_ISSUE23, n_restarts=1, initial_design="sobol", exclude_observed=True, explore_while_flat=True)
+    sobol = sobol_design(DOMAIN, 8, random_state=4)
+    hows, asked = [], []
+    for k in range(8):                               # all failures: the Sobol sequence goes on
+        i = opt.ask_index()
+        hows.append(opt.last_ask["how"])
+        asked.append(i)
+        opt.tell(DOMAIN.point(i), 100.0)
+    assert hows == ["sobol"] * 5 + ["flat-sobol"] * 3 and asked == sobol.tolist()
+    opt.tell(opt.ask(), -100.0)                      # one lift: EI from now on
+    for _ in range(6):
+        x = opt.ask()
+        assert opt.last_ask["how"] == "ei" and not any(np.array_equal(x, seen) for seen in opt.X)
+        opt.tell(x, penalty(x))
+    old = BayesianOptimizer(DOMAIN, random_state=4, n_restarts=1, **{k: v for k, v in PRE_ISSUE23.items()
+                                                                     if k != "n_restarts"})
+    ref = np.random.default_rng(4).choice(DOMAIN.size, size=5, replace=False)
+    assert old.ask_index() == int(ref[0]) and old.last_ask["how"] == "random"
