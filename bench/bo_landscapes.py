@@ -2,7 +2,7 @@
 
     python bench/bo_landscapes.py [--set design|heldout|both] [--seeds N] [--trials 100]
                                   [--methods ours-new,ours-old,exact-ei,botorch,skopt,random]
-                                  [--starts shared,own] [--quick] [--json]
+                                  [--starts shared,own] [--ours-config JSON] [--quick] [--json]
 
 Landscapes: :class:`grasping.pour.landscapes.Landscape` (staged pour penalties +100 ... -300,
 a success region of 0.3-1 % of the 1,272,544 grid points, four shapes, three noise levels).
@@ -282,6 +282,8 @@ def main(argv=None) -> int:
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--starts", default="shared,own")
     parser.add_argument("--quick", action="store_true", help="2 landscapes per set, 1 seed, 40 trials")
+    parser.add_argument("--ours-config", default=None,
+                        help="JSON object of BayesianOptimizer settings for ours-new (design exploration)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     methods = [m for m in args.methods.split(",") if m]
@@ -291,10 +293,16 @@ def main(argv=None) -> int:
         print(f"bo_landscapes: expected methods from {', '.join(METHODS)}, starts shared/own, --seeds >= 1, "
               f"--trials > {N_INITIAL}; got {bad or (args.seeds, args.trials)}", file=sys.stderr)
         return 2
+    try:
+        ours = None if args.ours_config is None else dict(json.loads(args.ours_config))
+    except (ValueError, TypeError):
+        print(f"bo_landscapes: --ours-config: expected a JSON object, got {args.ours_config!r}", file=sys.stderr)
+        return 2
     sets = ["design", "heldout"] if args.set == "both" else [args.set]
     seeds, trials, n_land = (1, 40, 2) if args.quick else (args.seeds, args.trials, None)
     t0 = time.perf_counter()
-    result = bench(sets, seeds, trials, methods, starts, n_land)
+    result = bench(sets, seeds, trials, methods, starts, n_land, ours)
+    result["ours_config"] = ours
     result.update(wall_s=round(time.perf_counter() - t0, 1), cpu_total_s=round(time.process_time(), 1),
                   cpus=os.cpu_count(), quick=bool(args.quick))
     if args.json:

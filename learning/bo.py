@@ -9,6 +9,13 @@ and the next point maximising expected improvement over *every* domain point (ex
 and :func:`run_two_stage` the whole protocol (5 random, 50 iterations, shrink to the
 hyperrectangle of predicted ``P <= -200``, 25 more).
 
+Defaults (issue 23, chosen on synthetic seed-like landscapes, docs/bo.md): the initial points
+are the first points of a scrambled Sobol sequence (:func:`sobol_design`); while every
+observation has the same value (only failures) the sequence goes on instead of EI; EI never
+returns an already observed point. :data:`PRE_ISSUE23` holds the settings before (seed-like
+random initial points, EI over every point), which the pour jobs and the reactive tuning pass
+explicitly so their shipped runs replay.
+
 Determinism: ``ask()`` is a pure function of the configuration, the current domain and the
 observations (the random initial points are the first draws of ``random_state`` over the
 domain; the GP restarts are seeded), so replaying a history with ``tell`` reproduces the next
