@@ -100,15 +100,14 @@ def sobol_design(domain: DiscreteDomain, n: int, random_state: int = 0) -> np.nd
     from scipy.stats import qmc
 
     n = min(int(n), domain.size)
-    out: list[int] = []
     if n <= 0:
         return np.zeros(0, dtype=int)
     m = max(1, int(np.ceil(np.log2(2 * n))))
-    taken: set[int] = set()
+    shape = np.array(domain.shape)
     while True:
         u = qmc.Sobol(domain.ndim, scramble=True, seed=int(random_state)).random_base2(m)
-        out, taken = [], set()
-        shape = np.array(domain.shape)
+        out: list[int] = []
+        taken: set[int] = set()
         cells = np.minimum(np.floor(u * shape).astype(int), shape - 1)
         for flat in np.ravel_multi_index(cells.T, domain.shape):
             if int(flat) not in taken:
