@@ -9,7 +9,7 @@ import pytest
 
 from graspchain.errors import InputError
 from grasping.pour.domain import hey5_domain
-from learning.bo import BayesianOptimizer, DiscreteDomain, maximin_design, run_two_stage
+from learning.bo import PRE_ISSUE23, BayesianOptimizer, DiscreteDomain, maximin_design, run_two_stage, sobol_design
 
 DOMAIN = DiscreteDomain.from_ranges([(1.6, 3.6, 0.1), (1.6, 3.0, 0.1), (-0.015, 0.015, 0.005)])
 
@@ -29,9 +29,9 @@ def _run(opt, n):
 
 
 def test_initial_points_are_random_domain_points_and_seeded():
-    a = BayesianOptimizer(DOMAIN, random_state=1)
-    b = BayesianOptimizer(DOMAIN, random_state=1)
-    c = BayesianOptimizer(DOMAIN, random_state=2)
+    a = BayesianOptimizer(DOMAIN, random_state=1, initial_design="random")
+    b = BayesianOptimizer(DOMAIN, random_state=1, initial_design="random")
+    c = BayesianOptimizer(DOMAIN, random_state=2, initial_design="random")
     pa, pc = [], []
     for _ in range(5):
         xa, xb, xc = a.ask(), b.ask(), c.ask()
@@ -153,6 +153,7 @@ def test_predict_and_best_observed():
     ({"n_initial": -1}, "n_initial"), ({"random_state": 1.5}, "random_state"),
     ({"xi": -0.1}, "xi"), ({"kappa": "big"}, "kappa"), ({"noise": -1.0}, "noise"),
     ({"prior_mean": 3}, "prior_mean"), ({"n_jobs": 0}, "n_jobs"),
+    ({"hyperprior": "yes"}, "hyperprior"), ({"exclude_observed": 1}, "exclude_observed"),
 ])
 def test_bad_config_raises(kwargs, match):
     with pytest.raises(InputError, match=match):
@@ -203,4 +204,67 @@ def test_maximin_design_starts_at_the_centre_and_fills_the_domain():
     np.testing.assert_allclose(opt.ask(), pts[0])
     assert opt.config()["initial_design"] == "maximin"
     with pytest.raises(InputError):
-        BayesianOptimizer(d, initial_design="sobol")
+        BayesianOptimizer(d, initial_design="lhs")
+
+
+SMALL = DiscreteDomain.from_ranges([(0.0, 0.4, 0.1), (0.0, 0.3, 0.1), (0.0, 0.2, 0.1)])   # 60 points
+
+
+def test_exclude_observed_never_asks_an_observed_point_while_unobserved_remain():
+    """Noisy objective whose best region is a single point: with ``exclude_observed`` every ask
+    is a new point until all 60 are observed; then asks may repeat (still domain points)."""
+    rng = np.random.default_rng(0)
+
+    def noisy(x):
+        return float(100.0 - 400.0 * np.exp(-np.sum((np.asarray(x) - 0.2) ** 2) / 0.01) + 30 * rng.standard_normal())
+
+    opt = BayesianOptimizer(SMALL, random_state=0, n_restarts=0, exclude_observed=True)
+    seen = set()
+    for _ in range(SMALL.size):
+        i = opt.ask_index()
+        assert i not in seen
+        seen.add(i)
+        opt.tell(SMALL.point(i), noisy(SMALL.point(i)))
+    assert SMALL.contains(opt.ask())
+    legacy = BayesianOptimizer(SMALL, random_state=0, n_restarts=0, exclude_observed=False)
+    for x, y in zip(opt.X[:30], opt.y[:30]):
+        legacy.tell(x, y)
+    assert legacy.config()["exclude_observed"] is False
+
+
+def test_history_without_the_issue23_keys_replays_the_old_settings():
+    """A version-1 history written before ``hyperprior``/``exclude_observed`` existed (its config
+    lacks them) is rebuilt with the settings it was made with, not with today's defaults."""
+    opt = _run(BayesianOptimizer(DOMAIN, random_state=2, n_restarts=1, hyperprior=True, exclude_observed=False), 7)
+    records = opt.history_records()
+    for key in ("hyperprior", "exclude_observed"):
+        del records[0]["config"][key]
+    again = BayesianOptimizer.from_history(records)
+    assert again.hyperprior is True and again.exclude_observed is False
+    np.testing.assert_array_equal(again.ask(), opt.ask())
+
+
+def test_issue23_defaults():
+    """The defaults chosen on the synthetic landscapes (docs/bo.md, issue 23): Sobol initial
+    points, Sobol exploration while every observation is equal, EI that skips observed points;
+    PRE_ISSUE23 gives back the old optimiser exactly."""
+    opt = BayesianOptimizer(DOMAIN, random_state=4, n_restarts=1)
+    assert {k: v for k, v in opt.config().items() if k in PRE_ISSUE23} == dict(
+        PRE_ISSUE23, n_restarts=1, initial_design="sobol", exclude_observed=True, explore_while_flat=True)
+    sobol = sobol_design(DOMAIN, 8, random_state=4)
+    hows, asked = [], []
+    for k in range(8):                               # all failures: the Sobol sequence goes on
+        i = opt.ask_index()
+        hows.append(opt.last_ask["how"])
+        asked.append(i)
+        opt.tell(DOMAIN.point(i), 100.0)
+    assert hows == ["sobol"] * 5 + ["flat-sobol"] * 3 and asked == sobol.tolist()
+    opt.tell(opt.ask(), -100.0)                      # one lift: EI from now on
+    for _ in range(6):
+        x = opt.ask()
+        assert opt.last_ask["how"] == "ei" and not any(np.array_equal(x, seen) for seen in opt.X)
+        opt.tell(x, penalty(x))
+    old = BayesianOptimizer(DOMAIN, random_state=4, n_restarts=1, **{k: v for k, v in PRE_ISSUE23.items()
+                                                                     if k != "n_restarts"})
+    ref = np.random.default_rng(4).choice(DOMAIN.size, size=5, replace=False)
+    assert old.ask_index() == int(ref[0]) and old.last_ask["how"] == "random"
