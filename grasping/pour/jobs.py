@@ -20,7 +20,6 @@ Trial ``i`` of a job with seed ``s`` runs episode seed ``s * 10000 + i``.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
