@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT))
 from grasping.reactive.controller import STATE_NAMES  # noqa: E402
 from grasping.reactive.tuning import (evaluate, load_gains, read_training, run_cycle, save_gains,  # noqa: E402
                                       search_space, train, trained_path)
+from sim.tasks.pick_place import TrialConfig, plan_description  # noqa: E402
 
 OBJECTS = ("paper-cup", "water-bottle", "small-milk-box", "big-milk-box")
 SEED_TABLE = {  # seed 000, Table 4.1: (pick-and-place G_init, G_opt, shake G_init, G_opt)
@@ -144,9 +145,12 @@ def training(objects, retrain: bool) -> dict:
 
 
 def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), cache: Path | None = None,
-          workers: int = 1) -> dict:
-    """Rows of Table 4.1; with ``cache`` every (object, route, controller) cell is kept as JSON
-    there and reused, so an interrupted benchmark resumes (delete the folder to recompute)."""
+          workers: int = 1, oracle_plan: bool = False) -> dict:
+    """Rows of Table 4.1 under the default grasp plan (a fixed start force, the perceived width)
+    or, with ``oracle_plan`` (comparison only), the plan from the object's true mass, friction
+    and width; with ``cache`` every (object, route, controller, plan) cell is kept as JSON there
+    and reused, so an interrupted benchmark resumes (delete the folder to recompute)."""
+    trial = TrialConfig(oracle_plan=oracle_plan)
     space = search_space()
     g_init = space.gains(space.centre())
     out = {}
@@ -161,15 +165,16 @@ def table(objects, trials: int, controllers=("G_init", "G_opt", "fixed_force"), 
                     kw = {"gains": load_gains(trained_path(obj, ROOT / "trained"))}
                 else:
                     kw = {"fixed_force_n": FIXED_FORCE_N}
-                key = f"{obj}_{route}_{name}_{trials}.json"
+                key = f"{obj}_{route}_{name}_{trials}{'_oracle' if oracle_plan else ''}.json"
                 hit = cache / key if cache is not None else None
                 if hit is not None and hit.exists():
                     cell = json.loads(hit.read_text())
                 else:
-                    res = evaluate(obj, route, trials=trials, workers=workers, **kw)
+                    res = evaluate(obj, route, trials=trials, workers=workers, trial=trial, **kw)
                     cell = {"success_rate": res["success_rate"], "trials": res["trials"], "counts": res["counts"],
                             "max_normal_n": round(res["max_normal_n"], 2), "wall_s": res["wall_s"],
-                            "controller": res["controller"]}
+                            "controller": res["controller"], "plan": res["plan"], "J_mean": res.get("J_mean"),
+                            "per_trial": res["per_trial"]}
                     if hit is not None:
                         hit.parent.mkdir(parents=True, exist_ok=True)
                         hit.write_text(json.dumps(cell, sort_keys=True))
@@ -303,15 +308,17 @@ def main(argv=None) -> int:
                     choices=["G_init", "G_opt", "fixed_force"], help="Table 4.1 columns to compute")
     ap.add_argument("--table-only", action="store_true", help="compute the table cells and stop")
     ap.add_argument("--workers", type=int, default=1, help="local processes for the table cells and the grid")
+    ap.add_argument("--oracle-plan", action="store_true",
+                    help="ORACLE, comparison only: Table 4.1 with the plan from the true mass, friction and width")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     img = Path(args.img)
     t0 = time.perf_counter()
     out = {"search_space": search_space().describe(), "fixed_force_n": FIXED_FORCE_N,
-           "seed_table_4_1": SEED_TABLE}
+           "seed_table_4_1": SEED_TABLE, "plan": plan_description(TrialConfig(oracle_plan=args.oracle_plan))}
     cache = Path(args.cache) if args.cache else None
     if args.table_only:
-        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers)
+        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers, args.oracle_plan)
         print(json.dumps(out, sort_keys=True))
         return 0
     log("F/T cross-check")
@@ -320,7 +327,7 @@ def main(argv=None) -> int:
     out["training"] = training(args.objects, args.train)
     if not args.skip_table:
         log("Table 4.1")
-        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers)
+        out["table"] = table(args.objects, args.trials, args.controllers, cache, args.workers, args.oracle_plan)
     if not args.skip_grid and "water-bottle" in args.objects:
         log("Fig. 4.7")
         out["fig47"] = fig47("water-bottle", img, args.workers)

@@ -21,6 +21,7 @@ def register(top, groups) -> None:
     tr.add_argument("--log", default=None, help="JSONL training log (default trained/reactive-OBJECT.jsonl)")
     tr.add_argument("--out", default=None, help="gains file to write (default trained/reactive-OBJECT.npz)")
     tr.add_argument("--resume", action="store_true", help="continue the training log")
+    _add_oracle_flag(tr)
     add_json_flag(tr)
     add_progress_flag(tr)
     tr.set_defaults(func=_train)
@@ -36,10 +37,18 @@ def register(top, groups) -> None:
     ev.add_argument("--route", default="pick-place", choices=("train", "pick-place", "shake"))
     ev.add_argument("--trials", type=int_in(1, 100000, "a trial count"), default=10)
     ev.add_argument("--seed", type=int_in(0, SEED_MAX, "a seed"), default=0, help="selects the block of trial seeds")
+    _add_oracle_flag(ev)
     add_backend_options(ev, "trials")
     add_json_flag(ev)
     add_progress_flag(ev)
     ev.set_defaults(func=_eval)
+
+
+def _add_oracle_flag(parser) -> None:
+    parser.add_argument("--oracle-plan", action="store_true",
+                        help="ORACLE, comparison only: start from the object's true mass, friction and width "
+                             "(the plan of the first Table 4.1 and of the shipped training logs) instead of "
+                             "the fixed 5 N start and the perceived width")
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -48,6 +57,7 @@ def _train(args: argparse.Namespace) -> int:
     from graspchain.errors import InputError
     from grasping.reactive.tuning import read_training, save_gains, train, trained_path
     from sim.objects.contents import get
+    from sim.tasks.pick_place import TrialConfig, plan_description
 
     name = get(args.object).name  # a file's object: its name field in paths and outputs
     log = Path(args.log) if args.log else trained_path(name).with_suffix(".jsonl")
@@ -60,13 +70,15 @@ def _train(args: argparse.Namespace) -> int:
             except InputError:  # no iteration yet, or not this training: train() says which
                 done = 0
         bar = progress_bar(args, args.iterations, f"train {name}", "trial", min(done, args.iterations))
-        summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume,
+        trial = TrialConfig(oracle_plan=args.oracle_plan)
+        summary = train(args.object, log, iterations=args.iterations, seed=args.seed, resume=args.resume, trial=trial,
                         on_iteration=lambda r: (bar.update(1), bar.set_postfix(J=f"{r['J']:.1f}", out=r["outcome"])))
         bar.close()
     save_gains(out, summary["g_opt"], meta={"object": name, "seed": args.seed,
                                             "iterations": summary["iterations"], "J_opt": summary["J_opt"],
                                             "best_iteration": summary["best_iteration"], "log": log.name,
-                                            "g_init": summary["g_init"], "units": "mm per N, mm per N, mm per N m"})
+                                            "g_init": summary["g_init"], "plan": plan_description(trial),
+                                            "units": "mm per N, mm per N, mm per N m"})
     result = {"object": name, "iterations": summary["iterations"], "g_init": summary["g_init"],
               "g_opt": summary["g_opt"], "J_init": summary["J_init"], "J_opt": summary["J_opt"],
               "best_iteration": summary["best_iteration"], "log": str(log), "gains_file": str(out),
@@ -87,6 +99,7 @@ def _eval(args: argparse.Namespace) -> int:
 
     from grasping.reactive.tuning import evaluate, load_gains, search_space, trained_path
     from sim.objects.contents import get
+    from sim.tasks.pick_place import TrialConfig
 
     name = get(args.object).name  # a file's object: its name field (and its trained gains, if any)
     gains = None
@@ -102,7 +115,7 @@ def _eval(args: argparse.Namespace) -> int:
             gains = load_gains(args.gains)
     bar = progress_bar(args, args.trials, f"eval {name} {args.route}", "trial")
     res = evaluate(args.object, args.route, trials=args.trials, gains=gains, fixed_force_n=args.fixed_force,
-                   seed=args.seed, on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),
+                   seed=args.seed, trial=TrialConfig(oracle_plan=args.oracle_plan), on_trial=lambda r: (bar.update(1), bar.set_postfix(out=r["outcome"])),
                    workers=args.workers, backend=args.backend, address=args.address)
     bar.close()
     res["object"] = name
@@ -111,6 +124,7 @@ def _eval(args: argparse.Namespace) -> int:
         emit_json(res)
     else:
         c = res["counts"]
-        print(f"{name} {args.route} ({res['gains_source']}): success {res['success_rate']:.0%} of "
+        plan = ", oracle plan" if args.oracle_plan else ""
+        print(f"{name} {args.route} ({res['gains_source']}{plan}): success {res['success_rate']:.0%} of "
               f"{res['trials']} (slipped {c['slipped']}, dropped {c['dropped']}, crushed {c['crushed']})")
     return 0

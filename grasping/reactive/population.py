@@ -8,9 +8,10 @@
 - ``fixed-force`` (the baseline): :class:`~grasping.reactive.controller.FixedForceController`
   at the same start force, the usual grasp without reactive control.
 
-Neither arm reads the object's mass or friction: the grasp plan is :data:`TRIAL` (a fixed start
-force :data:`START_FORCE_N` for every object, the perceived width with a ±5 mm perception
-error), not :func:`sim.tasks.pick_place.plan_force`. The route is the seed's test
+Neither arm reads the object's mass or friction: the grasp plan is :data:`TRIAL`, the default
+plan of :func:`sim.tasks.pick_place.grasp_plan` (a fixed start force
+:data:`~sim.tasks.pick_place.START_FORCE_N` for every object, the perceived width with a ±5 mm
+perception error). The route is the seed's test
 pick-and-place (``pick-place``, 21 s: lift, move, rotate, a 3 s shake, place); the separate
 shake test is not run (it would cost 65 % more per trial). Outcomes and failure modes come from
 the trial's physics (:class:`sim.tasks.pick_place.TrialResult`): ``slip``, ``drop``, ``crush``.
@@ -23,7 +24,7 @@ import numpy as np
 from grasping.reactive.controller import FixedForceController, ReactiveController
 from grasping.reactive.tuning import load_gains, trained_path
 from sim.objects.contents import FilledSpec
-from sim.tasks.pick_place import TrialConfig, run_trial
+from sim.tasks.pick_place import START_FORCE_N, TrialConfig, run_trial
 from sim.tasks.routes import get as get_route
 
 METHOD = "reactive"
@@ -31,9 +32,8 @@ BASELINE = "fixed-force"
 DEFAULT_TRIALS = 2
 ROUTE = "pick-place"
 GAINS_OF = "water-bottle"
-START_FORCE_N = 5.0
-"""Start force per pad (N), the same for every object; chosen on train members (docs/reactive.md)."""
-TRIAL = TrialConfig(start_force_n=START_FORCE_N, width_error_m=0.005)
+TRIAL = TrialConfig()
+"""The default trial: start force ``START_FORCE_N`` (5 N, chosen on train members), ±5 mm width error."""
 FAILURES = {"slipped": "slip", "dropped": "drop", "crushed": "crush"}
 
 

@@ -52,7 +52,7 @@ from grasping.reactive.controller import STATE_NAMES, FixedForceController, Reac
 from learning.bo import BayesianOptimizer
 from learning.domain import DiscreteDomain
 from sim.objects.contents import get as get_object
-from sim.tasks.pick_place import OUTCOMES, TrialConfig, run_trial
+from sim.tasks.pick_place import ORACLE_PLAN, OUTCOMES, TrialConfig, plan_description, run_trial
 from sim.tasks.routes import get as get_route
 
 GAINS_KIND = "reactive-gains"
@@ -178,7 +178,7 @@ def train(object_name: str, log_path: str | Path, iterations: int = 30, seed: in
     path = Path(log_path)
     space = search_space(trial, control)
     header = {"format": LOG_FORMAT, "object": object_name, "seed": int(seed), "space": space.describe(),
-              "objective": "J with failure penalty", **OPTIMISER}
+              "objective": "J with failure penalty", "plan": plan_description(trial), **OPTIMISER}
     records = _read_log(path)
     if records and resume:  # drop a line cut by a crash before appending to the log
         atomic_write_text(path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in records))
@@ -186,10 +186,11 @@ def train(object_name: str, log_path: str | Path, iterations: int = 30, seed: in
         raise InputError("training log exists (pass --resume to continue it, or choose another --log)",
                          source=str(path))
     if records:
-        head = records[0]
+        head = {"plan": ORACLE_PLAN, **records[0]}  # a log without a plan ran the oracle plan
         if {k: head.get(k) for k in header} != header:
-            raise InputError("training log belongs to another object, seed, search space or optimiser "
-                             f"setting (expected {header['object']!r}, seed {seed}, {OPTIMISER})", source=str(path))
+            raise InputError("training log belongs to another object, seed, search space, grasp plan or "
+                             f"optimiser setting (expected {header['object']!r}, seed {seed}, plan "
+                             f"{header['plan']}, {OPTIMISER})", source=str(path))
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("", encoding="utf-8")
@@ -315,7 +316,7 @@ def evaluate(object_name: str, route: str, trials: int = 10, gains=None, fixed_f
     out = {"object": object_name, "route": route, "trials": trials,
            "success_rate": counts["success"] / trials, "counts": counts,
            "max_normal_n": max(r["max_normal_n"] for r in records),
-           "wall_s": round(sum(r["wall_s"] for r in records), 2)}
+           "wall_s": round(sum(r["wall_s"] for r in records), 2), "plan": plan_description(trial)}
     if fixed_force_n is not None:
         out["controller"] = {"fixed_force_n": fixed_force_n}
     else:

@@ -5,9 +5,13 @@ world origin; the gripper starts at the grasp pose, open by ``open_margin_m`` on
 the object; then the route (:mod:`sim.tasks.routes`) moves the gripper while a controller,
 called at every fingertip-sensor sample (70 Hz), commands the width and the force setting.
 Every trial draws (from its seed) the sensor noise and a small perturbation of the grasp:
-height and sideways offsets, object yaw and friction (and the perceived width's error when
-``TrialConfig.width_error_m`` is set). The controller is told the grasp plan's initial grip
-force (:func:`start_force`), the force it should close to before the lift.
+height and sideways offsets, object yaw and friction, and the perceived width's error. The
+controller is told the grasp plan (:func:`grasp_plan`): the open width and the initial grip
+force it should close to before the lift. By default the plan reads nothing the robot could
+not know about an unseen object: the open width comes from the perceived width, the force is
+a fixed start force that the controller corrects from its sensors. ``TrialConfig.oracle_plan``
+is a comparison only (the plan of the first Table 4.1): the force from the object's true mass
+and friction, the open width from its true width.
 
 Outcomes come from the physics alone, in this order of precedence:
 
@@ -46,6 +50,10 @@ from sim.tasks.routes import Route
 from sim.world import World, WorldConfig
 
 OUTCOMES = ("success", "slipped", "dropped", "crushed")
+START_FORCE_N = 5.0
+"""The default start force per pad (N): the same for every object (docs/reactive.md)."""
+WIDTH_ERROR_M = 0.005
+"""The default perception error of the width at the grasp (m, uniform in ±)."""
 
 
 class GripController(Protocol):
@@ -64,12 +72,13 @@ class GripController(Protocol):
 class TrialConfig:
     """Physics and outcome thresholds of a trial (SI units).
 
-    The grasp plan: ``start_force_n`` ``None`` is the nominal plan of :func:`plan_force` (from
-    the object's nominal mass and friction: Table 4.1's setting, which the robot could not know
-    for an unseen object); a force (N per pad) is a fixed start force, the same for every
-    object, that the controller corrects from its sensors. The open width is the width the
+    The grasp plan (:func:`grasp_plan`): ``start_force_n`` (N per pad) is the start force, the
+    same for every object, that the controller corrects from its sensors (5 N, chosen on the
+    training members of ``reactive-v1``, docs/reactive.md). The open width is the width the
     robot perceives at the grasp height plus ``open_margin_m`` on each side; the perceived width
     is the container's width plus a perception error drawn uniformly in ``±width_error_m``.
+    ``oracle_plan`` (comparison only, never a method): the plan reads the simulator's truth, the
+    force of :func:`oracle_plan_force` and the true width without perception error.
     """
 
     timestep_s: float = 1.0 / 280.0
@@ -85,8 +94,9 @@ class TrialConfig:
     drop_distance_m: float = 0.04
     contact_loss_s: float = 0.25
     plan_margin: float = 1.15
-    start_force_n: float | None = None
-    width_error_m: float = 0.0
+    start_force_n: float = START_FORCE_N
+    width_error_m: float = WIDTH_ERROR_M
+    oracle_plan: bool = False
     gripper: ParallelGripperConfig = ParallelGripperConfig()
     sensor: FTSensorConfig = FTSensorConfig()
 
@@ -98,8 +108,7 @@ class TrialConfig:
         require(self.drop_distance_m > self.slip_threshold_m, "drop_distance_m",
                 "a distance above slip_threshold_m", self.drop_distance_m)
         require(self.plan_margin > 0, "plan_margin", "a positive factor", self.plan_margin)
-        require(self.start_force_n is None or self.start_force_n > 0, "start_force_n",
-                "a positive force in N or none", self.start_force_n)
+        require(self.start_force_n > 0, "start_force_n", "a positive force in N", self.start_force_n)
         require(0 <= self.width_error_m < self.open_margin_m, "width_error_m",
                 "a perception error in [0, open_margin_m) m", self.width_error_m)
 
@@ -140,19 +149,39 @@ class TrialResult:
                 "sim_s": round(self.sim_s, 3), "wall_s": round(self.wall_s, 3)}
 
 
-def plan_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
-    """The grasp plan's initial grip force per pad (N): ``plan_margin`` times the least force that
-    holds the object still, ``m g / (2 mu)`` with ``mu`` the product of the pad's and the object's
-    nominal friction. It holds the object at rest, not through the route's accelerations,
-    shakes and rotations: without reactive control the grasp usually fails (seed 000, 4.1)."""
+def oracle_plan_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
+    """ORACLE, for comparison only (it reads the object's true mass and friction, which a robot
+    facing an unseen object does not know): ``plan_margin`` times the least force per pad (N)
+    that holds the object still, ``m g / (2 mu)`` with ``mu`` the product of the pad's and the
+    object's nominal friction. It holds the object at rest, not through the route's
+    accelerations: without reactive control the grasp usually fails (seed 000, 4.1)."""
     mu = config.gripper.pad_friction * spec.lateral_friction
     return config.plan_margin * spec.total_mass_kg * WorldConfig().gravity_mps2 / (2 * mu)
 
 
-def start_force(spec: FilledSpec, config: TrialConfig = TrialConfig()) -> float:
-    """The grasp plan's initial grip force per pad (N): ``config.start_force_n`` when set, else
-    :func:`plan_force`."""
-    return plan_force(spec, config) if config.start_force_n is None else config.start_force_n
+def grasp_plan(spec: FilledSpec, rng: np.random.Generator, config: TrialConfig = TrialConfig()) -> tuple[float, float]:
+    """``(perceived width at the grasp (m), start force per pad (N))``. By default the width is
+    the container's width plus a perception error drawn from ``rng`` in ``±width_error_m`` and
+    the force is ``config.start_force_n``: neither reads the object's mass or friction. With
+    ``config.oracle_plan`` (comparison only) the true width and :func:`oracle_plan_force`."""
+    if config.oracle_plan:
+        return spec.grasp_width_m, oracle_plan_force(spec, config)
+    width = spec.grasp_width_m
+    if config.width_error_m > 0:  # drawn only then: a trial without the error keeps its random stream
+        width += rng.uniform(-1, 1) * config.width_error_m
+    return width, config.start_force_n
+
+
+def plan_description(config: TrialConfig = TrialConfig()) -> dict:
+    """The grasp plan of ``config`` as JSON (recorded in training logs and evaluations)."""
+    if config.oracle_plan:
+        return dict(ORACLE_PLAN)
+    return {"start_force_n": config.start_force_n, "width_error_m": config.width_error_m}
+
+
+ORACLE_PLAN = {"oracle": "true mass, friction and width"}
+""":func:`plan_description` of the oracle plan; also the plan of training logs written before the
+plan was recorded (they ran it)."""
 
 
 def _relative_pose(bullet, tcp, obj):
@@ -203,13 +232,11 @@ def trial_steps(spec: FilledSpec, route: Route, seed: int = 0,
         b.changeDynamics(obj.body, -1, lateralFriction=mu)
         world.run(config.settle_s)
         grasp = np.array([dx, 0.0, spec.grasp_height_m + dz])
-        perceived_w = spec.grasp_width_m
-        if config.width_error_m > 0:  # drawn only then: the nominal plan's trials keep their random streams
-            perceived_w += rng.uniform(-1, 1) * config.width_error_m
+        perceived_w, force_n = grasp_plan(spec, rng, config)
         open_w = min(perceived_w + 2 * config.open_margin_m, config.gripper.max_width_m)
         gripper = ParallelGripper(world, config.gripper, grasp, width_m=open_w)
         sensors = FingertipSensors(gripper, config.sensor, seed=rng, other=obj.body)
-        yield gripper.width(), start_force(spec, config)
+        yield gripper.width(), force_n
         n_steps = int(round(route.duration_s / config.timestep_s))
         carry = (route.phase_start("lift"), route.phase_start("place"))
         ref_rel = None

@@ -7,6 +7,7 @@ import pytest
 
 import grasping.reactive.tuning as rt
 from graspchain.errors import InputError, ModelFileError
+from sim.tasks.pick_place import TrialConfig
 
 
 def test_search_space_from_actuator_speed_and_sensor_resolution():
@@ -75,6 +76,23 @@ def test_training_resumes_where_it_stopped(tmp_path, monkeypatch):
     assert rt.read_training(log)["g_opt"] == full["g_opt"]
     with pytest.raises(InputError, match="another object"):
         rt.train("paper-cup", log, iterations=9, seed=1, resume=True)
+    with pytest.raises(InputError, match="grasp plan"):  # the log ran the default plan, not the oracle's
+        rt.train("water-bottle", log, iterations=9, seed=1, resume=True, trial=TrialConfig(oracle_plan=True))
+
+
+def test_a_log_without_a_plan_resumes_only_under_the_oracle_plan(tmp_path, monkeypatch):
+    monkeypatch.setattr(rt, "run_cycle", _fake_cycle([]))
+    log = tmp_path / "old.jsonl"
+    rt.train("water-bottle", log, iterations=2, seed=1)
+    lines = log.read_text().splitlines()
+    head = json.loads(lines[0])
+    assert head["plan"] == {"start_force_n": 5.0, "width_error_m": 0.005}
+    del head["plan"]  # a log written before the plan was recorded: it ran the oracle plan
+    log.write_text("\n".join([json.dumps(head, sort_keys=True)] + lines[1:]) + "\n")
+    with pytest.raises(InputError, match="grasp plan"):
+        rt.train("water-bottle", log, iterations=3, seed=1, resume=True)
+    assert rt.train("water-bottle", log, iterations=3, seed=1, resume=True,
+                    trial=TrialConfig(oracle_plan=True))["iterations"] == 3
 
 
 def test_a_failed_grasp_costs_the_drop_penalty_from_the_failure_on():

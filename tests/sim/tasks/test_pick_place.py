@@ -1,11 +1,16 @@
 """Trial outcomes from physics: a firm fixed width holds, a light one drops (and the dropped object
-no longer touches the gripper), a hard squeeze crushes the cup; the step-wise trial is the same trial."""
+no longer touches the gripper), a hard squeeze crushes the cup; the step-wise trial is the same trial;
+the default grasp plan reads no true mass or friction (a wrong spec gives the same commands)."""
+
+import dataclasses
 
 import numpy as np
 import pytest
 
+from grasping.reactive.controller import ReactiveController
 from sim.objects.contents import get
-from sim.tasks.pick_place import TrialConfig, plan_force, run_trial, trial_steps
+from sim.tasks.pick_place import (START_FORCE_N, TrialConfig, oracle_plan_force, plan_description, run_trial,
+                                  trial_steps)
 from sim.tasks.routes import Keyframe, Route
 
 SHORT = Route("short", [Keyframe(0.0, phase="start"), Keyframe(2.0, phase="grasp"),
@@ -98,19 +103,59 @@ def test_closing_trial_steps_early_closes_its_world():
     assert world._closed
 
 
-def test_grasp_plan_nominal_or_fixed_start_force_and_perceived_width():
+def _plan(spec, config, seed=4):
+    steps = trial_steps(spec, SHORT, seed=seed, config=config)
+    try:
+        return next(steps)
+    finally:
+        steps.close()
+
+
+def test_default_plan_is_a_fixed_start_force_and_the_perceived_width():
     spec = get("water-bottle")
+    width, force = _plan(spec, TrialConfig())
+    assert force == START_FORCE_N == 5.0 and plan_description(TrialConfig())["start_force_n"] == 5.0
+    assert _plan(get("big-milk-box"), TrialConfig())[1] == 5.0  # the same for every object
+    assert _plan(spec, TrialConfig())[0] == width  # seeded
+    true_open = spec.grasp_width_m + 0.02
+    assert 1e-4 < abs(width - true_open) <= 0.005 + 5e-4  # the perceived width, not the true one
+    assert {round(_plan(spec, TrialConfig(), seed=s)[0], 5) for s in range(4)} != {round(width, 5)}
+    oracle = TrialConfig(oracle_plan=True)
+    assert _plan(spec, oracle) == (pytest.approx(true_open, abs=5e-4), oracle_plan_force(spec))
+    assert "oracle" in plan_description(oracle)
 
-    def plan(config):
-        steps = trial_steps(spec, SHORT, seed=4, config=config)
-        try:
-            return next(steps)
-        finally:
-            steps.close()
 
-    width, force = plan(TrialConfig())
-    assert force == plan_force(spec) and width == pytest.approx(spec.grasp_width_m + 0.02, abs=5e-4)
-    assert plan(TrialConfig(start_force_n=5.0))[1] == 5.0  # the same for every object
-    widths = {round(plan(TrialConfig(width_error_m=0.005))[0], 6) for _ in range(2)}
-    assert len(widths) == 1  # seeded
-    assert abs(widths.pop() - width) <= 0.005 + 5e-4
+def _commands(spec, config, samples=100):
+    """The reset arguments, the first ``samples`` wrenches and the controller's commands."""
+    ctrl = ReactiveController([-0.03, -0.016, -1.26])
+    steps = trial_steps(spec, SHORT, seed=11, config=config)
+    try:
+        reset = next(steps)
+        ctrl.reset(*reset)
+        wrenches, commands = [], []
+        sample = next(steps)
+        for _ in range(samples):
+            cmd = ctrl.step(*sample)
+            wrenches.append(np.array(sample[1]))
+            commands.append(cmd)
+            sample = steps.send(cmd)
+    finally:
+        steps.close()
+    return reset, wrenches, commands
+
+
+@pytest.mark.parametrize("oracle", [False, True])
+def test_a_wrong_mass_and_friction_give_the_same_commands_until_the_physics_differs(oracle):
+    spec = get("small-milk-box")
+    wrong = dataclasses.replace(spec, total_mass_kg=2.5 * spec.total_mass_kg,
+                                lateral_friction=0.4 * spec.lateral_friction)
+    config = TrialConfig(oracle_plan=oracle)
+    reset, w_true, c_true = _commands(spec, config)
+    reset_wrong, w_wrong, c_wrong = _commands(wrong, config)
+    if oracle:  # the oracle reads the truth: the test sees it (it can fail)
+        assert reset_wrong[1] == pytest.approx(reset[1] * 2.5 / 0.4)
+        return
+    assert reset_wrong == reset
+    same = next((k for k, (a, b) in enumerate(zip(w_true, w_wrong)) if not np.array_equal(a, b)), len(w_true))
+    assert same >= 20  # the closing phase, before any contact, is identical sample for sample
+    assert c_wrong[:same] == c_true[:same]
