@@ -74,11 +74,13 @@ class TrialConfig:
 
     The grasp plan (:func:`grasp_plan`): ``start_force_n`` (N per pad) is the start force, the
     same for every object, that the controller corrects from its sensors (5 N, chosen on the
-    training members of ``reactive-v1``, docs/reactive.md). The open width is the width the
+    train members of ``reactive-v1`` and on the seed's four objects on the training route,
+    docs/reactive.md). The open width is the width the
     robot perceives at the grasp height plus ``open_margin_m`` on each side; the perceived width
     is the container's width plus a perception error drawn uniformly in ``±width_error_m``.
     ``oracle_plan`` (comparison only, never a method): the plan reads the simulator's truth, the
-    force of :func:`oracle_plan_force` and the true width without perception error.
+    force of :func:`oracle_plan_force` (``plan_margin`` is its margin) and the true width
+    without perception error.
     """
 
     timestep_s: float = 1.0 / 280.0
