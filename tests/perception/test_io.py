@@ -432,11 +432,15 @@ def test_float_depth_npy(tmp_path):
     (np.full((4, 5), np.inf), "got inf"),
     (np.full((4, 5), 1e300), "got 1e+300"),
     (np.full((4, 5), 700, np.uint16), "dtype uint16 (expected float32 or float64 metres)"),
-    (np.array([[{"a": 1}] * 5] * 4, dtype=object), "an object array (pickled)"),
+    (np.empty((4, 5), dtype=object), "an object array (pickled)"),
 ])
 def test_bad_float_depth(tmp_path, array, expected):
     path = tmp_path / "d.npy"
-    np.save(path, array, allow_pickle=True)
+    if array.dtype == object:  # the header np.save writes before an object array's pickle; no pickle written
+        with open(path, "wb") as fh:
+            np.lib.format.write_array_header_1_0(fh, {"descr": "|O", "fortran_order": False, "shape": array.shape})
+    else:
+        np.save(path, array)
     msg = _error(pio.read_depth, path, (5, 4))
     assert msg.startswith(str(path)) and expected in msg and "\n" not in msg
 

@@ -304,7 +304,8 @@ def test_jpeg_colour_and_float_depth(capsys, files, scene, tmp_path):
     bad = tmp_path / "bad.npy"
     np.save(bad, metres[:, :320])
     _bad(capsys, files, [str(bad), "320x480", "expected 640x480"], depth=bad)
-    np.save(bad, np.array([[None]], dtype=object), allow_pickle=True)
+    with open(bad, "wb") as fh:  # an object-array header, as np.save writes before its pickle (none written here)
+        np.lib.format.write_array_header_1_0(fh, {"descr": "|O", "fortran_order": False, "shape": (1, 1)})
     _bad(capsys, files, [str(bad), "object array (pickled)"], depth=bad)
     np.save(bad, np.full((480, 640), np.nan))
     _bad(capsys, files, [str(bad), "all pixels are NaN or 0"], depth=bad)
