@@ -157,11 +157,12 @@ def evaluate(task: str, split: str, n: int, *, trials: int | None = None, seed: 
     t0 = time.perf_counter()
     pop = population(task)
     chosen = members(pop, split, n, start)
+    names = arms(task)
     header = {"event": "config", "task": task, "split": split, "population": pop.name, "n": n, "start": start,
-              "trials": trials, "seed": seed, "arms": list(arms(task)), "version": __version__}
+              "trials": trials, "seed": seed, "arms": list(names), "version": __version__}
     trial_log, by_key = _open(Path(log) if log else None, header, resume)
     jobs = [(task, m.index, a, k, trial_seed(seed, pop.name, m.index, k))
-            for m in chosen for k in range(trials) for a in arms(task)]
+            for m in chosen for k in range(trials) for a in names]
     todo = [j for j in jobs if (j[1], j[2], j[3]) not in by_key]
     done = len(jobs) - len(todo)
     if progress:
